@@ -1,0 +1,4 @@
+//! # granseg-analysis
+//!
+//! (Being written; see ARCHITECTURE.md.)
+#![warn(missing_docs)]

@@ -1,0 +1,4 @@
+//! # granseg-dsmc
+//!
+//! (Being written; see ARCHITECTURE.md.)
+#![warn(missing_docs)]

@@ -1,0 +1,4 @@
+//! # granseg-md
+//!
+//! (Being written; see ARCHITECTURE.md.)
+#![warn(missing_docs)]

@@ -1,0 +1,4 @@
+//! # granseg-theory
+//!
+//! (Being written; see ARCHITECTURE.md.)
+#![warn(missing_docs)]
