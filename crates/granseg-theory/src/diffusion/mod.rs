@@ -1,0 +1,1 @@
+//! Tracer diffusion coefficients and the thermal diffusion factor.

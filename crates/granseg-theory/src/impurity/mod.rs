@@ -1,0 +1,1 @@
+//! The impurity (tracer): cooling rate and temperature ratios.

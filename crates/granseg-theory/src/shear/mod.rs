@@ -1,0 +1,2 @@
+//! Grad's moment method for the sheared gas (simple shear, planar Couette LTu states)
+//! and for an impurity in it.
