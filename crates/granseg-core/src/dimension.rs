@@ -99,6 +99,9 @@ mod tests {
     #[test]
     fn bad_dimension_names_parameter() {
         let e = Dimension::new(4).unwrap_err().to_string();
-        assert!(e.contains("d = 4") && e.contains("2 (disks) or 3 (spheres)"), "{e}");
+        assert!(
+            e.contains("d = 4") && e.contains("2 (disks) or 3 (spheres)"),
+            "{e}"
+        );
     }
 }

@@ -9,7 +9,7 @@
 //! driven granular fluid", section 2).
 
 use crate::dimension::Dimension;
-use crate::error::{check_positive, check_restitution, Result};
+use crate::error::{Result, check_positive, check_restitution};
 use serde::{Deserialize, Serialize};
 
 /// An impurity species: `mu = m0/m`, `omega = sigma0/sigma`, `alpha0`.
@@ -41,7 +41,11 @@ impl Impurity {
 
     /// An impurity mechanically identical to a gas of restitution `alpha`.
     pub fn identical_to_gas(alpha: f64) -> Self {
-        Impurity { mu: 1.0, omega: 1.0, alpha0: alpha }
+        Impurity {
+            mu: 1.0,
+            omega: 1.0,
+            alpha0: alpha,
+        }
     }
 
     /// `sigma_bar / sigma = (1 + omega)/2`, the impurity-gas contact distance.
@@ -95,13 +99,21 @@ mod tests {
 
     #[test]
     fn errors_name_parameter_and_range() {
-        let e = Mechanics::new(3, 1.2, 0.9, 1.0, 1.0).unwrap_err().to_string();
+        let e = Mechanics::new(3, 1.2, 0.9, 1.0, 1.0)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("alpha = 1.2") && e.contains("(0, 1]"), "{e}");
-        let e = Mechanics::new(3, 0.9, 0.9, -1.0, 1.0).unwrap_err().to_string();
+        let e = Mechanics::new(3, 0.9, 0.9, -1.0, 1.0)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("mu = -1"), "{e}");
-        let e = Mechanics::new(3, 0.9, 0.9, 1.0, f64::NAN).unwrap_err().to_string();
+        let e = Mechanics::new(3, 0.9, 0.9, 1.0, f64::NAN)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("omega = NaN"), "{e}");
-        let e = Mechanics::new(3, 0.9, 0.0, 1.0, 1.0).unwrap_err().to_string();
+        let e = Mechanics::new(3, 0.9, 0.0, 1.0, 1.0)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("alpha0 = 0"), "{e}");
     }
 }

@@ -15,11 +15,16 @@ pub fn gamma(x: f64) -> f64 {
 /// if the interval does not bracket a root, if `f` returns a non-finite value,
 /// or if 200 iterations do not suffice. Never returns an unchecked value.
 pub fn brent(what: &str, mut f: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64) -> Result<f64> {
-    let fail = |reason: String| CoreError::RootNotFound { what: what.to_string(), reason };
+    let fail = |reason: String| CoreError::RootNotFound {
+        what: what.to_string(),
+        reason,
+    };
     let (mut a, mut b) = (a, b);
     let (mut fa, mut fb) = (f(a), f(b));
     if !fa.is_finite() || !fb.is_finite() {
-        return Err(fail(format!("non-finite function value at the bracket [{a}, {b}]")));
+        return Err(fail(format!(
+            "non-finite function value at the bracket [{a}, {b}]"
+        )));
     }
     if fa == 0.0 {
         return Ok(a);
@@ -97,10 +102,20 @@ pub fn brent(what: &str, mut f: impl FnMut(f64) -> f64, a: f64, b: f64, tol: f64
 
 /// Scan `[a, b]` on `n` equal (or, with `log = true`, geometric) sub-intervals
 /// and return every sub-interval on which `f` changes sign.
-pub fn sign_changes(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, n: usize, log: bool) -> Vec<(f64, f64)> {
+pub fn sign_changes(
+    mut f: impl FnMut(f64) -> f64,
+    a: f64,
+    b: f64,
+    n: usize,
+    log: bool,
+) -> Vec<(f64, f64)> {
     let x = |i: usize| {
         let t = i as f64 / n as f64;
-        if log { a * (b / a).powf(t) } else { a + (b - a) * t }
+        if log {
+            a * (b / a).powf(t)
+        } else {
+            a + (b - a) * t
+        }
     };
     let mut out = Vec::new();
     let mut x0 = x(0);
@@ -152,7 +167,11 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
 pub fn integrate(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
     let (x, w) = gauss_legendre(n);
     let (h, m) = (0.5 * (b - a), 0.5 * (b + a));
-    x.iter().zip(&w).map(|(xi, wi)| wi * f(m + h * xi)).sum::<f64>() * h
+    x.iter()
+        .zip(&w)
+        .map(|(xi, wi)| wi * f(m + h * xi))
+        .sum::<f64>()
+        * h
 }
 
 #[cfg(test)]

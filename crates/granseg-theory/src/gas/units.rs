@@ -12,7 +12,9 @@ use std::f64::consts::PI;
 /// `eta0(d, m, sigma, T)`, the elastic first-Sonine shear viscosity.
 pub fn eta0(d: Dimension, m: f64, sigma: f64, t: f64) -> f64 {
     let x = d.f();
-    (x + 2.0) * gamma(x / 2.0) / (8.0 * PI.powf((x - 1.0) / 2.0)) * sigma.powf(1.0 - x) * (m * t).sqrt()
+    (x + 2.0) * gamma(x / 2.0) / (8.0 * PI.powf((x - 1.0) / 2.0))
+        * sigma.powf(1.0 - x)
+        * (m * t).sqrt()
 }
 
 /// `lambda0 = d(d+2)/(2(d-1)) eta0/m`, the elastic first-Sonine thermal conductivity.
@@ -33,7 +35,8 @@ pub fn nu_dilute(d: Dimension, n: f64, t: f64, m: f64, sigma: f64) -> f64 {
 /// `v_mean = sqrt(2T/m) Gamma((d+1)/2)/Gamma(d/2)`. For spheres this is `1/(sqrt(2) pi n sigma^2)`.
 pub fn mean_free_path(d: Dimension, n: f64, sigma: f64) -> f64 {
     let x = d.f();
-    let nu_c_over_sqrt_t_m = 2.0 * PI.powf((x - 1.0) / 2.0) / gamma(x / 2.0) * n * sigma.powf(x - 1.0);
+    let nu_c_over_sqrt_t_m =
+        2.0 * PI.powf((x - 1.0) / 2.0) / gamma(x / 2.0) * n * sigma.powf(x - 1.0);
     let vmean_over_sqrt_t_m = 2f64.sqrt() * gamma((x + 1.0) / 2.0) / gamma(x / 2.0);
     vmean_over_sqrt_t_m / nu_c_over_sqrt_t_m
 }

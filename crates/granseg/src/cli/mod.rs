@@ -1,0 +1,8 @@
+//! Subcommands of the `granseg` binary, one module each.
+
+pub mod bench;
+pub mod dsmc;
+pub mod md;
+pub mod reproduce;
+pub mod sweep;
+pub mod theory;

@@ -1,0 +1,15 @@
+//! `granseg reproduce` (being written).
+
+/// Arguments of `granseg reproduce`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Remaining arguments (placeholder).
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+    rest: Vec<String>,
+}
+
+/// Run `granseg reproduce`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let _ = args.rest;
+    Err(crate::input_error("granseg reproduce: not implemented yet"))
+}

@@ -1,0 +1,15 @@
+//! `granseg theory` (being written).
+
+/// Arguments of `granseg theory`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Remaining arguments (placeholder).
+    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
+    rest: Vec<String>,
+}
+
+/// Run `granseg theory`.
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let _ = args.rest;
+    Err(crate::input_error("granseg theory: not implemented yet"))
+}
