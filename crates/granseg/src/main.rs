@@ -1,12 +1,10 @@
 //! The `granseg` command line: theory, simulations, analysis and figures.
 //!
-//! Each subcommand lives in its own module under `cli/` and exposes a clap
-//! `Args` struct and a `run` function. Errors caused by the user's input are
-//! wrapped in [`InputError`] and exit with code 2; other failures exit with 1.
-
-mod cli;
+//! Each subcommand lives in its own module under `granseg::cli` and exposes a
+//! clap `Args` struct and a `run` function.
 
 use clap::{Parser, Subcommand};
+use granseg::cli;
 use std::process::ExitCode;
 
 /// granseg: kinetic theory and simulation of impurity segregation in driven granular gases.
@@ -33,23 +31,6 @@ enum Command {
     Bench(cli::bench::Args),
 }
 
-/// An error caused by the user's input (bad parameter, bad config): exit code 2.
-#[derive(Debug)]
-pub struct InputError(pub String);
-
-impl std::fmt::Display for InputError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for InputError {}
-
-/// Wrap any displayable error as an [`InputError`] (exit code 2).
-pub fn input_error(e: impl std::fmt::Display) -> anyhow::Error {
-    anyhow::Error::new(InputError(e.to_string()))
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -63,16 +44,11 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            let code = if e.downcast_ref::<InputError>().is_some() {
-                2
-            } else {
-                1
-            };
             eprintln!("error: {e}");
             for cause in e.chain().skip(1) {
                 eprintln!("  caused by: {cause}");
             }
-            ExitCode::from(code)
+            ExitCode::from(granseg::exit_code(&e))
         }
     }
 }

@@ -1,0 +1,1 @@
+//! Figures (SVG and PNG) of theory curves and simulation points with error bars.

@@ -1,0 +1,1 @@
+//! Figure recipes (`recipes/*.toml`) and the sweep runner with its run cache.

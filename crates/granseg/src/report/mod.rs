@@ -1,0 +1,1 @@
+//! Reports (`report.md`, self-contained `report.html`) comparing theory and simulation.
