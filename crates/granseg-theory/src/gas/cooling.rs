@@ -5,7 +5,7 @@
 //! $$ \zeta^* = \frac{d+2}{4d}(1-\alpha^2)\left(1+\tfrac{3}{16}a_2\right). $$
 //! `a2` for the homogeneous cooling state and for the white-noise heated state
 //! (van Noije and Ernst 1998; PHYSICS.md section 4). Derivation:
-//! `docs/derivations/cooling_rate.md`.
+//! `docs/derivations/gas_cooling_rate.md`.
 
 use granseg_core::Dimension;
 

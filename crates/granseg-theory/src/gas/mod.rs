@@ -1,4 +1,12 @@
-//! The monocomponent granular gas: units, cooling rate and cumulant, transport coefficients.
+//! The monocomponent granular gas (smooth inelastic hard disks, `d = 2`, or spheres,
+//! `d = 3`, restitution `alpha`): units ([`units`]), cooling rate and fourth cumulant of the
+//! homogeneous states ([`cooling`]), Navier-Stokes transport coefficients of the dilute gas
+//! ([`transport`]; the first-order heat-flux distribution used by the tracer "thermal force" is
+//! documented there).
+//!
+//! Reduced units: `m = sigma = 1`; rates in units of `nu = p/eta0` (see each module for which
+//! `p`). Derivations: `docs/derivations/gas_*.md`.
 
 pub mod cooling;
+pub mod transport;
 pub mod units;
