@@ -374,3 +374,26 @@ fn print_residuals() {
         row::<3>(a);
     }
 }
+
+/// Print `mu_2^(0,1)`, `mu_4^(0,1)` in units of `K = pi^((d-1)/2)/(sqrt(2) Gamma(d/2))`
+/// (run with `--ignored --nocapture`), for the derivation document.
+#[test]
+#[ignore]
+fn print_fourth_moment_integrals() {
+    fn row<const D: usize>(alpha: f64) {
+        let x = D as f64;
+        let k = PI.powf((x - 1.0) / 2.0) / (2f64.sqrt() * granseg_core::numerics::gamma(x / 2.0));
+        let m = collision_moments::<D>(alpha);
+        println!(
+            "{D} {alpha} {:.15} {:.15} {:.15} {:.15}",
+            m.mu2[0] / k,
+            m.mu2[1] / k,
+            m.mu4[0] / k,
+            m.mu4[1] / k
+        );
+    }
+    for a in [0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 1.0] {
+        row::<2>(a);
+        row::<3>(a);
+    }
+}
