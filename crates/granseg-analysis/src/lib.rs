@@ -8,7 +8,25 @@
 //! The contract between a simulation and this crate is [`profile::ProfileSeries`]:
 //! per-cell time averages of named fields ([`profile::field`]), one set per
 //! sampling block. Every derived quantity is computed per block and its error
-//! bar comes from the scatter between blocks.
+//! bar comes from the scatter between blocks ([`stats`]).
+//!
+//! * [`stats`]: [`Estimate`], block mean and standard error, blocking test, drift;
+//! * [`fit`]: weighted linear least squares (lines, polynomials) with errors and chi^2;
+//! * [`window`]: the bulk window leaving out boundary layers;
+//! * [`measure`]: `Lambda`, `chi`, `a*`, `lambda*`, linearity of `T(s)`,
+//!   uniformity of `q_y` and `P_yy`, and [`analyze`] doing all of them.
+//!
+//! Reduced units: `m = sigma = 1`; in slabs `T- = 1`.
 #![warn(missing_docs)]
 
+pub mod error;
+pub mod fit;
+pub mod measure;
 pub mod profile;
+pub mod stats;
+pub mod window;
+
+pub use error::{AnalysisError, Result};
+pub use measure::{AnalysisOptions, PressureModel, SlabAnalysis, SlabGas, analyze};
+pub use stats::Estimate;
+pub use window::{BulkWindow, BulkWindowSpec};
