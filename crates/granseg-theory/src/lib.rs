@@ -16,6 +16,7 @@ pub mod diffusion;
 pub mod error;
 pub mod gas;
 pub mod impurity;
+pub mod prediction;
 pub mod shear;
 
 pub use error::{Result, TheoryError};

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod dsmc;
+pub mod format;
 pub mod md;
 pub mod reproduce;
 pub mod sweep;

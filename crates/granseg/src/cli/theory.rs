@@ -1,15 +1,272 @@
-//! `granseg theory` (being written).
+//! `granseg theory <quantity>`: the kinetic theory's predictions on the command line.
+//!
+//! Every quantity is a subcommand; its parameters are flags that take a single
+//! value, a list (`1,2,4`) or a range (`a:b:n` linear, `a:b:log:n` geometric;
+//! see [`crate::cli::format`]). The Cartesian product of all lists is evaluated
+//! (`mu` varies fastest) and printed as an aligned table, CSV (`--format csv`)
+//! or JSON (`--format json`: an array with one object per parameter point,
+//! holding the inputs under their flag names and the results under the column
+//! names listed in `granseg theory <quantity> --help`).
+//!
+//! Reduced units: `m = sigma = 1`; rates in units of `nu = p/eta0`, transport
+//! coefficients relative to their elastic first-Sonine values (`eta0`,
+//! `lambda0`). Bad input exits with code 2 and a message naming the parameter,
+//! the value and the valid range. A theory failure at one point (for example
+//! no physical root) leaves that result empty (`-` in tables, empty in CSV,
+//! `null` in JSON) and prints a warning on stderr.
+
+mod backend;
+mod paper;
+mod params;
+mod quantities;
+
+use crate::cli::format::OutputFormat;
+use clap::{Subcommand, ValueEnum};
+use params::{GasFlags, ImpurityFlags};
+
+const THEORY_ABOUT: &str = "\
+Theoretical predictions of the kinetic theory (dilute gas, Boltzmann; reduced units m = sigma = 1,
+rates in units of nu = p/eta0). Without a quantity, `paper` is run.";
+
+const THEORY_AFTER: &str = "\
+PARAMETERS: every numeric flag takes a value (0.9, 1/8), a list (1,2,4), a linear range a:b:n
+or a geometric range a:b:log:n (e.g. --mu 0.125:8:log:7 gives 1/8,1/4,...,8); the Cartesian
+product of all lists is evaluated. Without --alpha0, alpha0 = alpha at every point.
+
+EXAMPLES:
+  granseg theory paper
+  granseg theory chi --case II --dim 3 --alpha 0.9 --alpha0 0.9 --omega 1 --mu 0.125:8:log:25
+  granseg theory lambda --case II --alpha 0.5:1:6 --format csv
+  granseg theory lambda-factor --sonine all --case I --mu 1/8,1/2,2,8 --format json
+  granseg theory marginal --alpha 0.8 --omega 0.5:2:16 --sonine second";
 
 /// Arguments of `granseg theory`.
 #[derive(clap::Args)]
+#[command(about = THEORY_ABOUT, after_help = THEORY_AFTER)]
 pub struct Args {
-    /// Remaining arguments (placeholder).
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// The quantity to compute (default: `paper`).
+    #[command(subcommand)]
+    quantity: Option<Quantity>,
+    /// Output format: aligned table, CSV with a header line, or a JSON array of records.
+    #[arg(long, value_enum, default_value_t = OutputFormat::Table, global = true)]
+    format: OutputFormat,
+}
+
+/// Reference state of the gas for the cumulant, the cooling rate and NS coefficients.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum StateArg {
+    /// Steady state heated by a white-noise (stochastic) thermostat (Case I).
+    WhiteNoise,
+    /// Homogeneous cooling state (free cooling).
+    Hcs,
+}
+
+/// Which temperature ratio (and drive) a quantity is evaluated for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CaseArg {
+    /// Case I: white-noise thermostat, chi_I from chi zeta0 = mu zeta (NS).
+    #[value(name = "I", alias = "i", alias = "1")]
+    I,
+    /// Case II: sheared gas (uniform heat flux), chi_II from Grad's method.
+    #[value(name = "II", alias = "ii", alias = "2")]
+    II,
+    /// Homogeneous cooling state: chi_HCS from zeta0 = zeta.
+    #[value(name = "hcs", alias = "HCS")]
+    Hcs,
+    /// All of the above, one column each.
+    #[value(name = "all")]
+    All,
+}
+
+/// Sonine level of the tracer diffusion coefficients.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SonineArg {
+    /// Standard first Sonine approximation.
+    First,
+    /// Modified first Sonine approximation (expansion around the reference distribution).
+    Modified,
+    /// Second Sonine approximation.
+    Second,
+    /// All three, one column each.
+    All,
+}
+
+/// The quantities of `granseg theory`.
+#[derive(Subcommand)]
+enum Quantity {
+    /// The paper's dilute predictions (default): chi_I, chi_II and Lambda (first,
+    /// modified first, second Sonine; Cases I and II) vs mu for d = 3,
+    /// alpha = alpha0 = 0.9, omega = 1; lambda* (NS Case I, Grad Case II) vs alpha.
+    Paper(paper::PaperArgs),
+    /// Reduced cooling rate of the gas zeta* = zeta/nu = (d+2)(1-alpha^2)/(4d) (1 + 3 a2/16).
+    /// Columns: a2, zeta_star (with a2), zeta_star_maxwell (a2 = 0).
+    Zeta(StateFlags),
+    /// Fourth cumulant a2 of the gas (first Sonine), white-noise heated state or HCS.
+    /// Columns: a2.
+    A2(StateFlags),
+    /// Reduced NS shear viscosity eta* = eta/eta0 of the gas (first Sonine).
+    /// Columns: a2, eta_star (with a2), eta_star_maxwell (a2 = 0).
+    Eta(StateFlags),
+    /// Reduced thermal conductivity lambda* = lambda/lambda0: NS Case I (white-noise
+    /// heated gas) or Grad Case II (sheared gas with uniform heat flux).
+    /// Columns: lambda_star_I, lambda_star_I_maxwell (a2 = 0), lambda_star_II.
+    Lambda(GasCaseFlags),
+    /// Reduced density coefficient of the heat flux mu* = n mu/(T lambda0)
+    /// (q = -lambda grad T - mu grad n), NS, first Sonine.
+    /// Columns: a2, mu_star (with a2), mu_star_maxwell (a2 = 0).
+    #[command(name = "mu-coefficient")]
+    MuCoefficient(StateFlags),
+    /// Steady simple shear flow of the gas (Grad): reduced shear rate a* = a/nu,
+    /// reduced pressure tensor P_ij/p, eta* = -P_xy/(p a*), zeta*.
+    /// Columns: a_star, Pxx, Pyy, Pzz, Pxy, eta_star, zeta_star.
+    Shear(GasOnlyFlags),
+    /// Reduced cooling rate of the impurity zeta0* = zeta0/nu at a given temperature
+    /// ratio chi = T0/T (--chi, default 1). Columns: chi, zeta0_star.
+    Zeta0(Zeta0Flags),
+    /// Temperature ratio chi = T0/T of the impurity: Case I (chi zeta0 = mu zeta), Case II
+    /// (Grad, sheared gas), HCS (zeta0 = zeta), or all. Columns: chi_I, chi_II, chi_HCS.
+    Chi(ChiFlags),
+    /// The three NS tracer diffusion coefficients (mass flux j0 = -(m0/nu)[D grad n0 +
+    /// D_p grad p + D_T grad T], reduced): D_star, Dp_star, DT_star at the chosen Sonine
+    /// level(s), with chi of the chosen case (or --chi).
+    Diffusion(DiffusionFlags),
+    /// Thermal diffusion factor Lambda = -(d ln(n0/n)/dy)/(d ln T/dy) in the bulk (uniform
+    /// pressure), with chi of the chosen case (or --chi). Lambda > 0: impurity to the cold
+    /// wall. Columns: chi, Lambda_first, Lambda_modified, Lambda_second.
+    #[command(name = "lambda-factor", alias = "thermal-diffusion")]
+    LambdaFactor(DiffusionFlags),
+    /// Marginal segregation curve Lambda = 0 in the (omega, mu) plane: for each omega of
+    /// --omega, the mass ratio mu where Lambda changes sign (Case I or II chi).
+    /// Columns: mu_first, mu_modified, mu_second (empty if no sign change in [mu-min, mu-max]).
+    Marginal(MarginalFlags),
+}
+
+/// Gas flags plus the reference state.
+#[derive(clap::Args, Debug, Clone)]
+pub struct StateFlags {
+    /// Gas parameters.
+    #[command(flatten)]
+    pub gas: GasFlags,
+    /// Reference state of the gas.
+    #[arg(long, value_enum, default_value_t = StateArg::WhiteNoise)]
+    pub state: StateArg,
+}
+
+/// Gas flags only.
+#[derive(clap::Args, Debug, Clone)]
+pub struct GasOnlyFlags {
+    /// Gas parameters.
+    #[command(flatten)]
+    pub gas: GasFlags,
+}
+
+/// Gas flags plus a case (I: NS white noise; II: Grad sheared; all).
+#[derive(clap::Args, Debug, Clone)]
+pub struct GasCaseFlags {
+    /// Gas parameters.
+    #[command(flatten)]
+    pub gas: GasFlags,
+    /// I: NS white-noise heated gas; II: Grad's sheared gas with uniform heat flux; all: both.
+    #[arg(long, value_enum, default_value_t = CaseArg::All)]
+    pub case: CaseArg,
+}
+
+/// Impurity flags plus a temperature ratio.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Zeta0Flags {
+    /// Mechanical parameters.
+    #[command(flatten)]
+    pub imp: ImpurityFlags,
+    /// Temperature ratio chi = T0/T > 0 (list or range).
+    #[arg(
+        long,
+        value_name = "LIST",
+        default_value = "1",
+        allow_hyphen_values = true
+    )]
+    pub chi: String,
+}
+
+/// Impurity flags plus a case.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ChiFlags {
+    /// Mechanical parameters.
+    #[command(flatten)]
+    pub imp: ImpurityFlags,
+    /// Which temperature ratio: I, II, hcs or all.
+    #[arg(long, value_enum, default_value_t = CaseArg::All)]
+    pub case: CaseArg,
+}
+
+/// Impurity flags plus case, Sonine level and an optional chi override.
+#[derive(clap::Args, Debug, Clone)]
+pub struct DiffusionFlags {
+    /// Mechanical parameters.
+    #[command(flatten)]
+    pub imp: ImpurityFlags,
+    /// Temperature ratio used: chi_I (I), chi_II (II) or chi_HCS (hcs); `all` = I and II.
+    #[arg(long, value_enum, default_value_t = CaseArg::I)]
+    pub case: CaseArg,
+    /// Sonine level of the diffusion coefficients.
+    #[arg(long, value_enum, default_value_t = SonineArg::All)]
+    pub sonine: SonineArg,
+    /// Use these temperature ratios chi = T0/T instead of the case's (list or range).
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    pub chi: Option<String>,
+}
+
+/// Flags of the marginal curve.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MarginalFlags {
+    /// Gas parameters.
+    #[command(flatten)]
+    pub gas: GasFlags,
+    /// Impurity-gas restitution alpha0 in (0, 1] [default: equal to alpha].
+    #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
+    pub alpha0: Option<String>,
+    /// Diameter ratios omega = sigma0/sigma at which the curve is evaluated.
+    #[arg(
+        long,
+        value_name = "LIST",
+        default_value = "0.2:5:log:25",
+        allow_hyphen_values = true
+    )]
+    pub omega: String,
+    /// Temperature ratio used along the curve: I (chi_I) or II (chi_II).
+    #[arg(long, value_enum, default_value_t = CaseArg::I)]
+    pub case: CaseArg,
+    /// Sonine level of the curve.
+    #[arg(long, value_enum, default_value_t = SonineArg::All)]
+    pub sonine: SonineArg,
+    /// Lower end of the mu search interval (> 0).
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    pub mu_min: f64,
+    /// Upper end of the mu search interval (> mu-min).
+    #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
+    pub mu_max: f64,
 }
 
 /// Run `granseg theory`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let _ = args.rest;
-    Err(crate::input_error("granseg theory: not implemented yet"))
+    let format = args.format;
+    let quantity = args
+        .quantity
+        .unwrap_or_else(|| Quantity::Paper(paper::PaperArgs::default()));
+    let out = match quantity {
+        Quantity::Paper(a) => return paper::run(&a, format),
+        Quantity::Zeta(a) => quantities::zeta(&a)?,
+        Quantity::A2(a) => quantities::a2(&a)?,
+        Quantity::Eta(a) => quantities::eta(&a)?,
+        Quantity::Lambda(a) => quantities::lambda(&a)?,
+        Quantity::MuCoefficient(a) => quantities::mu_coefficient(&a)?,
+        Quantity::Shear(a) => quantities::shear(&a)?,
+        Quantity::Zeta0(a) => quantities::zeta0(&a)?,
+        Quantity::Chi(a) => quantities::chi(&a)?,
+        Quantity::Diffusion(a) => quantities::diffusion(&a)?,
+        Quantity::LambdaFactor(a) => quantities::lambda_factor(&a)?,
+        Quantity::Marginal(a) => quantities::marginal(&a)?,
+    };
+    quantities::flush_warnings();
+    print!("{}", out.render(format));
+    Ok(())
 }

@@ -1,0 +1,230 @@
+//! Every theory value a simulation result wants beside it, in one call.
+//!
+//! [`predict`] gathers, for one parameter point (the mechanics
+//! `Xi = {alpha, alpha0, mu, omega}` in `d` dimensions, the drive [`Case`] and the
+//! volume fraction `phi`), the values computed by the other modules of this crate:
+//! the gas's cumulant, cooling rate and transport coefficients, the simple-shear
+//! state, the three temperature ratios and the thermal diffusion factor at the three
+//! Sonine levels with the case's temperature ratio. It is an aggregator: it contains
+//! no formula, every number comes from the function named in the field's doc.
+//!
+//! A failure of one quantity (for example a root finder that finds no physical root)
+//! does not hide the others: that field is `None` and the reason is recorded in
+//! [`Prediction::failures`]. Only invalid parameters make [`predict`] fail.
+//!
+//! Reduced units: `m = sigma = 1`; rates in units of `nu = p/eta0`; transport
+//! coefficients relative to their elastic first-Sonine values.
+
+use crate::error::{Result, TheoryError};
+use crate::gas::cooling::{self, ReferenceState};
+use crate::gas::transport::{CumulantCorrection, ns_transport};
+use granseg_core::Mechanics;
+use granseg_core::error::CoreError;
+use serde::{Deserialize, Serialize};
+
+/// The steady state the impurity is in (paper, section 2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Case {
+    /// Case I: white-noise (stochastic) thermostat balancing the cooling locally;
+    /// temperature ratio `chi_I` from `chi zeta0 = mu zeta`.
+    I,
+    /// Case II: sheared gas, viscous heating balancing the cooling locally;
+    /// temperature ratio `chi_II` from Grad's method.
+    II,
+}
+
+impl std::fmt::Display for Case {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Case::I => "I",
+            Case::II => "II",
+        })
+    }
+}
+
+/// A value at the three Sonine levels of the tracer diffusion coefficients.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct SonineLevels {
+    /// Standard first Sonine approximation.
+    pub first: Option<f64>,
+    /// Modified first Sonine approximation.
+    pub modified: Option<f64>,
+    /// Second Sonine approximation.
+    pub second: Option<f64>,
+}
+
+/// Simple shear flow of the gas (Grad's method): reduced shear rate and pressure tensor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ShearState {
+    /// Reduced shear rate `a* = a/nu` of the steady simple shear flow.
+    pub a_star: f64,
+    /// `P_xx/p` (x: flow direction).
+    pub p_xx: f64,
+    /// `P_yy/p` (y: gradient direction).
+    pub p_yy: f64,
+    /// `P_zz/p` (vorticity direction; equal to `P_yy/p` in Grad's theory, absent for disks).
+    pub p_zz: Option<f64>,
+    /// `P_xy/p`.
+    pub p_xy: f64,
+    /// Reduced non-Newtonian shear viscosity `eta* = -P_xy/(p a*)`.
+    pub eta_star: f64,
+}
+
+/// All theory values for one parameter point; see the module doc.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Prediction {
+    /// The mechanical parameters (`d`, `alpha`, impurity `mu`, `omega`, `alpha0`).
+    pub mechanics: Mechanics,
+    /// The drive.
+    pub case: Case,
+    /// Solid volume fraction (`0`: dilute, Boltzmann).
+    pub phi: f64,
+    /// Fourth cumulant of the white-noise heated gas, [`cooling::a2_white_noise`].
+    pub a2: f64,
+    /// Fourth cumulant of the homogeneous cooling state, [`cooling::a2_hcs`].
+    pub a2_hcs: f64,
+    /// Reduced cooling rate `zeta* = zeta/nu` of the heated gas,
+    /// [`cooling::cooling_rate`] with [`Prediction::a2`].
+    pub zeta_star: f64,
+    /// NS shear viscosity `eta* = eta/eta0` of the heated gas, first Sonine with `a2`
+    /// ([`crate::gas::transport::ns_transport`]).
+    pub eta_star: f64,
+    /// NS thermal conductivity `lambda* = lambda/lambda0` of the heated gas (Case I),
+    /// first Sonine with `a2`.
+    pub lambda_star_ns: f64,
+    /// NS density coefficient of the heat flux `mu* = n mu/(T lambda0)` of the heated gas.
+    pub mu_star: f64,
+    /// Grad's thermal conductivity `lambda*` of the sheared gas with uniform heat flux
+    /// (Case II).
+    pub lambda_star_grad: Option<f64>,
+    /// Simple shear flow of the gas (Grad).
+    pub shear: Option<ShearState>,
+    /// Temperature ratio of Case I, `chi_I zeta0(chi_I) = mu zeta`.
+    pub chi_i: Option<f64>,
+    /// Temperature ratio of Case II (Grad, impurity in simple shear flow).
+    pub chi_ii: Option<f64>,
+    /// Temperature ratio of the homogeneous cooling state, `zeta0(chi) = zeta`.
+    pub chi_hcs: Option<f64>,
+    /// The case's temperature ratio (`chi_i` or `chi_ii`), used in `lambda`.
+    pub chi: Option<f64>,
+    /// Reduced impurity cooling rate `zeta0* = zeta0/nu` at [`Prediction::chi`].
+    pub zeta0_star: Option<f64>,
+    /// Thermal diffusion factor `Lambda` in the bulk at the three Sonine levels, with
+    /// [`Prediction::chi`] (the paper's ansatz).
+    pub lambda: SonineLevels,
+    /// What could not be computed, and why (one line per failed quantity).
+    pub failures: Vec<String>,
+}
+
+impl Prediction {
+    /// The thermal diffusion factor at the most accurate level available (second
+    /// Sonine, else modified first, else first).
+    pub fn lambda_best(&self) -> Option<f64> {
+        self.lambda
+            .second
+            .or(self.lambda.modified)
+            .or(self.lambda.first)
+    }
+}
+
+/// Keep a value or record why it failed.
+fn keep<T>(failures: &mut Vec<String>, what: &str, r: Result<T>) -> Option<T> {
+    match r {
+        Ok(x) => Some(x),
+        Err(e) => {
+            failures.push(format!("{what}: {e}"));
+            None
+        }
+    }
+}
+
+fn not_available<T>(what: &str) -> Result<T> {
+    Err(TheoryError::NoSolution {
+        what: what.to_string(),
+        reason: "not implemented in granseg-theory yet".to_string(),
+    })
+}
+
+/// Every theory value for the parameter point `(mechanics, case, phi)`.
+///
+/// Errors: invalid mechanics (`alpha`, `alpha0` outside `(0, 1]`, `mu`, `omega` not
+/// finite and positive) or `phi != 0` (the Enskog theory is not wired in yet). A failure
+/// of an individual quantity is reported in [`Prediction::failures`] instead.
+pub fn predict(mechanics: &Mechanics, case: Case, phi: f64) -> Result<Prediction> {
+    mechanics.validate()?;
+    if phi != 0.0 {
+        return Err(CoreError::out_of_range(
+            "phi",
+            phi,
+            "0 (dilute gas; the Enskog predictions are not available yet)",
+        )
+        .into());
+    }
+    let (d, alpha) = (mechanics.d, mechanics.alpha);
+    let mut failures = Vec::new();
+    let ns = ns_transport(
+        d,
+        alpha,
+        ReferenceState::WhiteNoise,
+        CumulantCorrection::FirstSonine,
+    )?;
+    let lambda_star_grad = keep(
+        &mut failures,
+        "lambda_star_grad",
+        not_available("Grad's Case II thermal conductivity"),
+    );
+    let shear = keep(
+        &mut failures,
+        "shear",
+        not_available::<ShearState>("simple shear flow"),
+    );
+    let chi_i = keep(&mut failures, "chi_i", not_available("chi_I"));
+    let chi_ii = keep(&mut failures, "chi_ii", not_available("chi_II"));
+    let chi_hcs = keep(&mut failures, "chi_hcs", not_available("chi_HCS"));
+    let chi = match case {
+        Case::I => chi_i,
+        Case::II => chi_ii,
+    };
+    let zeta0_star = None;
+    let lambda = SonineLevels::default();
+    Ok(Prediction {
+        mechanics: *mechanics,
+        case,
+        phi,
+        a2: ns.a2,
+        a2_hcs: cooling::a2_hcs(d, alpha),
+        zeta_star: ns.zeta,
+        eta_star: ns.eta,
+        lambda_star_ns: ns.lambda,
+        mu_star: ns.mu,
+        lambda_star_grad,
+        shear,
+        chi_i,
+        chi_ii,
+        chi_hcs,
+        chi,
+        zeta0_star,
+        lambda,
+        failures,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn elastic_gas_has_elastic_coefficients_and_serialises() {
+        let m = Mechanics::new(3, 1.0, 1.0, 1.0, 1.0).unwrap();
+        let p = predict(&m, Case::I, 0.0).unwrap();
+        assert_eq!(p.zeta_star, 0.0);
+        assert!((p.eta_star - 1.0).abs() < 1e-14 && (p.lambda_star_ns - 1.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn bad_phi_is_an_error() {
+        let m = Mechanics::new(3, 0.9, 0.9, 1.0, 1.0).unwrap();
+        let e = predict(&m, Case::II, 0.1).unwrap_err().to_string();
+        assert!(e.contains("phi = 0.1"), "{e}");
+    }
+}

@@ -1,0 +1,539 @@
+//! Table builders of the single-quantity subcommands of `granseg theory`.
+
+use super::backend;
+use super::backend::{ChiSource, Level};
+use super::params::{GasPoint, ImpurityFlags, chi_list, mechanics_columns, mechanics_values};
+use super::{
+    CaseArg, ChiFlags, DiffusionFlags, GasCaseFlags, GasOnlyFlags, MarginalFlags, SonineArg,
+    StateArg, StateFlags, Zeta0Flags,
+};
+use crate::cli::format::{Domain, Table, Value, parse_list};
+use crate::input_error;
+use granseg_core::Mechanics;
+use granseg_theory::gas::cooling::{self, ReferenceState};
+use granseg_theory::gas::transport::{CumulantCorrection, NsTransport, ns_transport};
+
+/// The theory's reference state for a `--state` flag.
+fn state(s: StateArg) -> ReferenceState {
+    match s {
+        StateArg::WhiteNoise => ReferenceState::WhiteNoise,
+        StateArg::Hcs => ReferenceState::Hcs,
+    }
+}
+
+fn state_name(s: StateArg) -> &'static str {
+    match s {
+        StateArg::WhiteNoise => "white_noise",
+        StateArg::Hcs => "hcs",
+    }
+}
+
+/// Warnings collected while a table is built, keyed by their message, with the first
+/// parameter point and the number of points where they occurred.
+static WARNINGS: std::sync::Mutex<Vec<(String, String, usize)>> = std::sync::Mutex::new(Vec::new());
+
+/// Record a warning about `what` at the point `at` (printed once per message by
+/// [`flush_warnings`]).
+pub(super) fn warn(what: &str, err: &dyn std::fmt::Display, at: &dyn std::fmt::Display) {
+    let msg = format!("{what}: {err}");
+    if let Ok(mut w) = WARNINGS.lock() {
+        if let Some(entry) = w.iter_mut().find(|(m, _, _)| *m == msg) {
+            entry.2 += 1;
+        } else {
+            w.push((msg, at.to_string(), 1));
+        }
+    }
+}
+
+/// Print the collected warnings on stderr, one line per distinct message.
+pub(super) fn flush_warnings() {
+    if let Ok(mut w) = WARNINGS.lock() {
+        for (msg, at, n) in w.drain(..) {
+            if n > 1 {
+                eprintln!("warning: {msg} (at {at} and {} more points)", n - 1);
+            } else {
+                eprintln!("warning: {msg} (at {at})");
+            }
+        }
+    }
+}
+
+/// A theory result as a table cell: the number, or empty with a warning.
+pub(super) fn cell<E: std::fmt::Display>(
+    r: Result<f64, E>,
+    what: &str,
+    at: &dyn std::fmt::Display,
+) -> Value {
+    match r {
+        Ok(x) => Value::Num(x),
+        Err(e) => {
+            warn(what, &e, at);
+            Value::Missing
+        }
+    }
+}
+
+/// Display helper of a gas point for warnings.
+struct GasAt<'a>(&'a GasPoint);
+
+impl std::fmt::Display for GasAt<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "d = {}, alpha = {}", self.0.d, self.0.alpha)
+    }
+}
+
+fn gas_table(
+    title: &str,
+    flags: &crate::cli::theory::params::GasFlags,
+    extra_inputs: &[&str],
+    results: &[&str],
+) -> anyhow::Result<(Table, Vec<GasPoint>)> {
+    let points = flags.points().map_err(input_error)?;
+    let mut cols = GasPoint::columns();
+    cols.extend(extra_inputs.iter().map(|s| s.to_string()));
+    cols.extend(results.iter().map(|s| s.to_string()));
+    Ok((Table::new(cols).with_title(title), points))
+}
+
+/// `granseg theory zeta`.
+pub fn zeta(a: &StateFlags) -> anyhow::Result<Table> {
+    let (mut t, points) = gas_table(
+        "Reduced cooling rate zeta* = zeta/nu of the gas (first Sonine)",
+        &a.gas,
+        &["state"],
+        &["a2", "zeta_star", "zeta_star_maxwell"],
+    )?;
+    for p in points {
+        let a2 = cooling::a2(p.d, p.alpha, state(a.state));
+        let mut row = p.values();
+        row.push(state_name(a.state).into());
+        row.push(a2.into());
+        row.push(cooling::cooling_rate(p.d, p.alpha, a2).into());
+        row.push(cooling::cooling_rate(p.d, p.alpha, 0.0).into());
+        t.push(row);
+    }
+    t.note("zeta_star uses a2 of the state; zeta_star_maxwell sets a2 = 0.");
+    Ok(t)
+}
+
+/// `granseg theory a2`.
+pub fn a2(a: &StateFlags) -> anyhow::Result<Table> {
+    let (mut t, points) = gas_table(
+        "Fourth cumulant a2 of the gas (first Sonine)",
+        &a.gas,
+        &["state"],
+        &["a2"],
+    )?;
+    for p in points {
+        let mut row = p.values();
+        row.push(state_name(a.state).into());
+        row.push(cooling::a2(p.d, p.alpha, state(a.state)).into());
+        t.push(row);
+    }
+    Ok(t)
+}
+
+/// NS coefficients with and without the cumulant.
+fn ns_pair(
+    p: &GasPoint,
+    st: ReferenceState,
+) -> Result<(NsTransport, NsTransport), granseg_theory::TheoryError> {
+    Ok((
+        ns_transport(p.d, p.alpha, st, CumulantCorrection::FirstSonine)?,
+        ns_transport(p.d, p.alpha, st, CumulantCorrection::Maxwellian)?,
+    ))
+}
+
+/// Shared body of `eta` and `mu-coefficient`: one NS coefficient with and without a2.
+fn ns_quantity(
+    a: &StateFlags,
+    title: &str,
+    name: &str,
+    pick: fn(&NsTransport) -> f64,
+) -> anyhow::Result<Table> {
+    let maxwell = format!("{name}_maxwell");
+    let (mut t, points) = gas_table(title, &a.gas, &["state"], &["a2", name, &maxwell])?;
+    for p in points {
+        let mut row = p.values();
+        row.push(state_name(a.state).into());
+        match ns_pair(&p, state(a.state)) {
+            Ok((with, without)) => {
+                row.push(with.a2.into());
+                row.push(pick(&with).into());
+                row.push(pick(&without).into());
+            }
+            Err(e) => {
+                warn(name, &e, &GasAt(&p));
+                row.extend([Value::Missing, Value::Missing, Value::Missing]);
+            }
+        }
+        t.push(row);
+    }
+    t.note(format!(
+        "{name} keeps the cumulant a2 of the state (linearly); {maxwell} sets a2 = 0."
+    ));
+    Ok(t)
+}
+
+/// `granseg theory eta`.
+pub fn eta(a: &StateFlags) -> anyhow::Result<Table> {
+    ns_quantity(
+        a,
+        "Reduced NS shear viscosity eta* = eta/eta0 (first Sonine)",
+        "eta_star",
+        |c| c.eta,
+    )
+}
+
+/// `granseg theory mu-coefficient`.
+pub fn mu_coefficient(a: &StateFlags) -> anyhow::Result<Table> {
+    ns_quantity(
+        a,
+        "Reduced density coefficient of the heat flux mu* = n mu/(T lambda0) (NS, first Sonine)",
+        "mu_star",
+        |c| c.mu,
+    )
+}
+
+/// `granseg theory lambda`.
+pub fn lambda(a: &GasCaseFlags) -> anyhow::Result<Table> {
+    let case_i = matches!(a.case, CaseArg::I | CaseArg::All);
+    let case_ii = matches!(a.case, CaseArg::II | CaseArg::All);
+    if a.case == CaseArg::Hcs {
+        return Err(input_error(
+            "invalid --case hcs for lambda: must be I (NS, white-noise heated gas), \
+             II (Grad, sheared gas) or all; the HCS conductivity is not a quantity of the paper",
+        ));
+    }
+    let mut results = Vec::new();
+    if case_i {
+        results.extend(["lambda_star_I", "lambda_star_I_maxwell"]);
+    }
+    if case_ii {
+        results.push("lambda_star_II");
+    }
+    let (mut t, points) = gas_table(
+        "Reduced thermal conductivity lambda* = lambda/lambda0",
+        &a.gas,
+        &[],
+        &results,
+    )?;
+    for p in points {
+        let mut row = p.values();
+        if case_i {
+            match ns_pair(&p, ReferenceState::WhiteNoise) {
+                Ok((with, without)) => row.extend([with.lambda.into(), without.lambda.into()]),
+                Err(e) => {
+                    warn("lambda_star_I", &e, &GasAt(&p));
+                    row.extend([Value::Missing, Value::Missing]);
+                }
+            }
+        }
+        if case_ii {
+            row.push(cell(
+                backend::grad_thermal_conductivity(p.d, p.alpha),
+                "lambda_star_II",
+                &GasAt(&p),
+            ));
+        }
+        t.push(row);
+    }
+    if case_i {
+        t.note(
+            "lambda_star_I: NS, white-noise heated gas, first Sonine with a2 (maxwell: a2 = 0).",
+        );
+    }
+    if case_ii {
+        t.note("lambda_star_II: Grad's 13 moments, sheared gas with uniform heat flux (Case II).");
+    }
+    Ok(t)
+}
+
+/// Display helper of an impurity point for warnings.
+struct MechAt<'a>(&'a Mechanics);
+
+impl std::fmt::Display for MechAt<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let m = self.0;
+        write!(
+            f,
+            "d = {}, alpha = {}, alpha0 = {}, mu = {}, omega = {}",
+            m.d, m.alpha, m.impurity.alpha0, m.impurity.mu, m.impurity.omega
+        )
+    }
+}
+
+/// The Sonine levels of a `--sonine` flag.
+fn levels(s: SonineArg) -> Vec<Level> {
+    match s {
+        SonineArg::First => vec![Level::First],
+        SonineArg::Modified => vec![Level::Modified],
+        SonineArg::Second => vec![Level::Second],
+        SonineArg::All => vec![Level::First, Level::Modified, Level::Second],
+    }
+}
+
+/// The temperature-ratio sources of a `--case` flag.
+fn sources(c: CaseArg) -> Vec<ChiSource> {
+    match c {
+        CaseArg::I => vec![ChiSource::I],
+        CaseArg::II => vec![ChiSource::II],
+        CaseArg::Hcs => vec![ChiSource::Hcs],
+        CaseArg::All => vec![ChiSource::I, ChiSource::II, ChiSource::Hcs],
+    }
+}
+
+fn chi_column(s: ChiSource) -> &'static str {
+    match s {
+        ChiSource::I => "chi_I",
+        ChiSource::II => "chi_II",
+        ChiSource::Hcs => "chi_HCS",
+    }
+}
+
+/// `granseg theory shear`.
+pub fn shear(a: &GasOnlyFlags) -> anyhow::Result<Table> {
+    let (mut t, points) = gas_table(
+        "Steady simple shear flow of the gas (Grad's method)",
+        &a.gas,
+        &[],
+        &[
+            "a_star",
+            "Pxx",
+            "Pyy",
+            "Pzz",
+            "Pxy",
+            "eta_star",
+            "zeta_star",
+        ],
+    )?;
+    for p in points {
+        let mut row = p.values();
+        match backend::shear(p.d, p.alpha) {
+            Ok(s) => {
+                row.push(s.a_star.into());
+                row.extend(s.p.iter().map(|&x| Value::from(x)));
+                row.push(s.eta_star.into());
+                row.push(s.zeta_star.into());
+            }
+            Err(e) => {
+                warn("shear", &e, &GasAt(&p));
+                row.extend(std::iter::repeat_n(Value::Missing, 7));
+            }
+        }
+        t.push(row);
+    }
+    t.note("a_star = a/nu; P_ij reduced with p; eta_star = -Pxy/a_star; Pzz empty for disks.");
+    Ok(t)
+}
+
+fn mech_table(
+    title: &str,
+    flags: &ImpurityFlags,
+    extra: &[&str],
+) -> anyhow::Result<(Table, Vec<Mechanics>)> {
+    let points = flags.points().map_err(input_error)?;
+    let mut cols = mechanics_columns();
+    cols.extend(extra.iter().map(|s| s.to_string()));
+    Ok((Table::new(cols).with_title(title), points))
+}
+
+/// `granseg theory zeta0`.
+pub fn zeta0(a: &Zeta0Flags) -> anyhow::Result<Table> {
+    let chis = parse_list("chi", &a.chi, Domain::Positive).map_err(input_error)?;
+    let (mut t, points) = mech_table(
+        "Reduced impurity cooling rate zeta0* = zeta0/nu",
+        &a.imp,
+        &["chi", "zeta0_star"],
+    )?;
+    for m in &points {
+        for &chi in &chis {
+            let mut row = mechanics_values(m);
+            row.push(chi.into());
+            row.push(cell(backend::zeta0(m, chi), "zeta0_star", &MechAt(m)));
+            t.push(row);
+        }
+    }
+    Ok(t)
+}
+
+/// `granseg theory chi`.
+pub fn chi(a: &ChiFlags) -> anyhow::Result<Table> {
+    let srcs = sources(a.case);
+    let cols: Vec<&str> = srcs.iter().map(|&s| chi_column(s)).collect();
+    let (mut t, points) = mech_table("Temperature ratio chi = T0/T", &a.imp, &cols)?;
+    for m in &points {
+        let mut row = mechanics_values(m);
+        for &s in &srcs {
+            row.push(cell(backend::chi(m, s), chi_column(s), &MechAt(m)));
+        }
+        t.push(row);
+    }
+    t.note(
+        "chi_I: chi zeta0 = mu zeta (white noise, NS); chi_II: Grad, sheared gas; \
+         chi_HCS: zeta0 = zeta (free cooling).",
+    );
+    Ok(t)
+}
+
+/// The temperature ratios of a diffusion/Lambda evaluation at one point: `(case, chi)` pairs.
+fn chis_at(
+    m: &Mechanics,
+    a: &DiffusionFlags,
+    given: &Option<Vec<f64>>,
+) -> Vec<(&'static str, Option<f64>)> {
+    match given {
+        Some(list) => list.iter().map(|&c| ("given", Some(c))).collect(),
+        None => sources(a.case)
+            .into_iter()
+            .map(|s| {
+                let c = match backend::chi(m, s) {
+                    Ok(c) => Some(c),
+                    Err(e) => {
+                        warn(chi_column(s), &e, &MechAt(m));
+                        None
+                    }
+                };
+                (s.name(), c)
+            })
+            .collect(),
+    }
+}
+
+/// `granseg theory diffusion`.
+pub fn diffusion(a: &DiffusionFlags) -> anyhow::Result<Table> {
+    let given = chi_list(&a.chi).map_err(input_error)?;
+    let lv = levels(a.sonine);
+    let mut cols = vec!["case".to_string(), "chi".to_string()];
+    for l in &lv {
+        for q in ["D_star", "Dp_star", "DT_star"] {
+            cols.push(format!("{q}_{}", l.name()));
+        }
+    }
+    let colrefs: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let (mut t, points) = mech_table(
+        "Reduced NS tracer diffusion coefficients (dilute, white-noise heated gas)",
+        &a.imp,
+        &colrefs,
+    )?;
+    for m in &points {
+        for (case, chi) in chis_at(m, a, &given) {
+            let mut row = mechanics_values(m);
+            row.push(case.into());
+            row.push(chi.into());
+            for &l in &lv {
+                let Some(c) = chi else {
+                    row.extend([Value::Missing, Value::Missing, Value::Missing]);
+                    continue;
+                };
+                match backend::diffusion(m, c, l) {
+                    Ok(v) => row.extend(v.iter().map(|&x| Value::Num(x))),
+                    Err(e) => {
+                        warn(&format!("diffusion ({})", l.name()), &e, &MechAt(m));
+                        row.extend([Value::Missing, Value::Missing, Value::Missing]);
+                    }
+                }
+            }
+            t.push(row);
+        }
+    }
+    t.note(
+        "j0 = -(m0/nu)(D grad n0 + D_p grad p + D_T grad T); coefficients reduced as in \
+         granseg_theory::diffusion.",
+    );
+    Ok(t)
+}
+
+/// `granseg theory lambda-factor`.
+pub fn lambda_factor(a: &DiffusionFlags) -> anyhow::Result<Table> {
+    let given = chi_list(&a.chi).map_err(input_error)?;
+    let lv = levels(a.sonine);
+    let mut cols = vec!["case".to_string(), "chi".to_string()];
+    cols.extend(lv.iter().map(|l| format!("Lambda_{}", l.name())));
+    let colrefs: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let (mut t, points) = mech_table(
+        "Thermal diffusion factor Lambda (bulk, uniform pressure; > 0: impurity to the cold wall)",
+        &a.imp,
+        &colrefs,
+    )?;
+    for m in &points {
+        for (case, chi) in chis_at(m, a, &given) {
+            let mut row = mechanics_values(m);
+            row.push(case.into());
+            row.push(chi.into());
+            for &l in &lv {
+                row.push(match chi {
+                    Some(c) => cell(
+                        backend::thermal_diffusion_factor(m, c, l),
+                        &format!("Lambda_{}", l.name()),
+                        &MechAt(m),
+                    ),
+                    None => Value::Missing,
+                });
+            }
+            t.push(row);
+        }
+    }
+    Ok(t)
+}
+
+/// `granseg theory marginal`.
+pub fn marginal(a: &MarginalFlags) -> anyhow::Result<Table> {
+    let (lo, hi) = (a.mu_min, a.mu_max);
+    if !(lo.is_finite() && lo > 0.0) {
+        return Err(input_error(format!(
+            "invalid mu-min = {lo}: must be finite and > 0"
+        )));
+    }
+    if !(hi.is_finite() && hi > lo) {
+        return Err(input_error(format!(
+            "invalid mu-max = {hi}: must be finite and > mu-min = {lo}"
+        )));
+    }
+    let imp = ImpurityFlags {
+        gas: a.gas.clone(),
+        alpha0: a.alpha0.clone(),
+        mu: "1".into(),
+        omega: a.omega.clone(),
+    };
+    let points = imp.points_with_mu(None).map_err(input_error)?;
+    let srcs = match a.case {
+        CaseArg::All => vec![ChiSource::I, ChiSource::II],
+        c => sources(c),
+    };
+    let lv = levels(a.sonine);
+    let mut cols: Vec<String> = ["d", "alpha", "alpha0", "omega", "case"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    cols.extend(lv.iter().map(|l| format!("mu_{}", l.name())));
+    let mut t = Table::new(cols).with_title(format!(
+        "Marginal segregation curve Lambda = 0: mu(omega), searched in [{lo}, {hi}]"
+    ));
+    for m in &points {
+        for &s in &srcs {
+            let mut row: Vec<Value> = vec![
+                m.d.get().into(),
+                m.alpha.into(),
+                m.impurity.alpha0.into(),
+                m.impurity.omega.into(),
+                s.name().into(),
+            ];
+            for &l in &lv {
+                let r = backend::marginal_mu(
+                    m.d,
+                    m.alpha,
+                    m.impurity.alpha0,
+                    m.impurity.omega,
+                    s,
+                    l,
+                    (lo, hi),
+                );
+                row.push(cell(r, &format!("mu_{}", l.name()), &MechAt(m)));
+            }
+            t.push(row);
+        }
+    }
+    t.note("Empty: no sign change of Lambda in the mu interval at that omega.");
+    Ok(t)
+}

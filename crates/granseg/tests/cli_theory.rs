@@ -1,0 +1,237 @@
+//! Integration tests of `granseg theory`: run the built binary, check exit codes,
+//! error messages, and that CSV/JSON output parses with the documented column names.
+
+use std::process::{Command, Output};
+
+fn granseg(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_granseg"))
+        .args(args)
+        .output()
+        .expect("the granseg binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Parse CSV output into (header, rows).
+fn csv(o: &Output) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = stdout(o);
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .expect("a header line")
+        .split(',')
+        .map(str::to_string)
+        .collect::<Vec<_>>();
+    let rows = lines
+        .map(|l| l.split(',').map(str::to_string).collect::<Vec<_>>())
+        .collect::<Vec<_>>();
+    for r in &rows {
+        assert_eq!(r.len(), header.len(), "ragged CSV:\n{text}");
+    }
+    (header, rows)
+}
+
+fn json(o: &Output) -> Vec<serde_json::Map<String, serde_json::Value>> {
+    let v: serde_json::Value = serde_json::from_str(&stdout(o))
+        .unwrap_or_else(|e| panic!("invalid JSON ({e}):\n{}", stdout(o)));
+    v.as_array()
+        .expect("a JSON array")
+        .iter()
+        .map(|r| r.as_object().expect("records are objects").clone())
+        .collect()
+}
+
+/// Assert an input error: exit code 2, a message with all the `needles`, no panic.
+fn assert_input_error(args: &[&str], needles: &[&str]) {
+    let o = granseg(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: stderr:\n{err}");
+    for n in needles {
+        assert!(err.contains(n), "{args:?}: '{n}' not in stderr:\n{err}");
+    }
+    assert!(
+        !err.contains("panicked") && !err.contains("RUST_BACKTRACE"),
+        "{args:?} panicked:\n{err}"
+    );
+}
+
+#[test]
+fn help_lists_every_quantity() {
+    let o = granseg(&["theory", "--help"]);
+    assert!(o.status.success());
+    let h = stdout(&o);
+    for q in [
+        "paper",
+        "zeta",
+        "a2",
+        "eta",
+        "lambda",
+        "mu-coefficient",
+        "shear",
+        "zeta0",
+        "chi",
+        "diffusion",
+        "lambda-factor",
+        "marginal",
+    ] {
+        assert!(
+            h.lines().any(|l| l.trim_start().starts_with(q)),
+            "{q} missing in help:\n{h}"
+        );
+    }
+}
+
+#[test]
+fn zeta_csv_has_inputs_and_results() {
+    let o = granseg(&[
+        "theory", "zeta", "--dim", "2,3", "--alpha", "0.5:1:6", "--format", "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = csv(&o);
+    assert_eq!(
+        h,
+        [
+            "d",
+            "alpha",
+            "state",
+            "a2",
+            "zeta_star",
+            "zeta_star_maxwell"
+        ]
+    );
+    assert_eq!(rows.len(), 12);
+    // elastic rows: zeta* = 0 exactly
+    for r in rows.iter().filter(|r| r[1] == "1") {
+        assert_eq!(r[4].parse::<f64>().unwrap(), 0.0);
+    }
+}
+
+#[test]
+fn a2_json_records() {
+    let o = granseg(&[
+        "theory", "a2", "--state", "hcs", "--alpha", "0.5,0.9", "--format", "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let recs = json(&o);
+    assert_eq!(recs.len(), 2);
+    for r in &recs {
+        assert_eq!(r["d"], 3);
+        assert_eq!(r["state"], "hcs");
+        assert!(r["a2"].is_f64());
+    }
+    // HCS, d = 3, alpha = 0.5: 16(0.5)(0.5)/(9 + 72 - 0.5*17 + 30*0.25*0.5) = 4/76.25
+    let a2 = recs[0]["a2"].as_f64().unwrap();
+    assert!((a2 - 4.0 / 76.25).abs() < 1e-14, "{a2}");
+}
+
+#[test]
+fn ns_coefficients_are_elastic_at_alpha_one() {
+    for (q, col) in [
+        ("eta", "eta_star"),
+        ("lambda", "lambda_star_I"),
+        ("mu-coefficient", "mu_star"),
+    ] {
+        let o = granseg(&[
+            "theory", q, "--dim", "2,3", "--alpha", "1", "--format", "json",
+        ]);
+        assert!(o.status.success(), "{q}: {}", stderr(&o));
+        for r in json(&o) {
+            let x = r[col]
+                .as_f64()
+                .unwrap_or_else(|| panic!("{q}: {col} missing: {r:?}"));
+            let want = if col == "mu_star" { 0.0 } else { 1.0 };
+            assert!((x - want).abs() < 1e-14, "{q} {col} = {x}");
+        }
+    }
+}
+
+#[test]
+fn aligned_table_is_aligned() {
+    let o = granseg(&["theory", "zeta", "--alpha", "0.5,0.75,1"]);
+    assert!(o.status.success());
+    let text = stdout(&o);
+    let lines: Vec<&str> = text.lines().collect();
+    // title, header, rule, 3 rows
+    let header = lines[1];
+    let rule = lines[2];
+    assert!(rule.chars().all(|c| c == '-' || c == ' '), "{text}");
+    assert_eq!(header.len(), rule.len(), "{text}");
+    for row in &lines[3..6] {
+        assert_eq!(row.len(), rule.len(), "{text}");
+    }
+}
+
+#[test]
+fn bad_restitution_names_parameter_value_and_range() {
+    assert_input_error(
+        &["theory", "zeta", "--alpha", "1.2"],
+        &["alpha", "1.2", "(0, 1]"],
+    );
+    assert_input_error(&["theory", "a2", "--alpha", "0"], &["alpha = 0", "(0, 1]"]);
+    assert_input_error(
+        &["theory", "chi", "--alpha0", "-0.5"],
+        &["alpha0 = -0.5", "(0, 1]"],
+    );
+}
+
+#[test]
+fn bad_mass_and_diameter_ratios() {
+    assert_input_error(
+        &["theory", "chi", "--mu", "0"],
+        &["mu = 0", "finite and > 0"],
+    );
+    assert_input_error(
+        &["theory", "chi", "--omega", "inf"],
+        &["omega = inf", "finite and > 0"],
+    );
+    assert_input_error(
+        &["theory", "lambda-factor", "--mu", "nan"],
+        &["mu = NaN", "finite and > 0"],
+    );
+}
+
+#[test]
+fn bad_dimension() {
+    assert_input_error(
+        &["theory", "zeta", "--dim", "4"],
+        &["dim = 4", "2 (disks) or 3 (spheres)"],
+    );
+}
+
+#[test]
+fn bad_ranges() {
+    assert_input_error(
+        &["theory", "chi", "--mu", "8:0.125:log:5"],
+        &["--mu", "8:0.125:log:5", "reversed"],
+    );
+    assert_input_error(
+        &["theory", "zeta", "--alpha", "0.5:1:0"],
+        &["--alpha", "empty"],
+    );
+    assert_input_error(&["theory", "zeta", "--alpha", "0.5:0.5:3"], &["empty"]);
+    assert_input_error(&["theory", "zeta", "--alpha", "0.5:1"], &["a:b:n"]);
+    assert_input_error(
+        &["theory", "zeta", "--alpha", "0.5:1:x"],
+        &["number of points"],
+    );
+    assert_input_error(
+        &["theory", "zeta", "--alpha", "abc"],
+        &["'abc' is not a number"],
+    );
+    assert_input_error(&["theory", "zeta", "--alpha", ""], &["empty value"]);
+    assert_input_error(&["theory", "chi", "--mu", "-1:2:log:3"], &["log"]);
+    assert_input_error(&["theory", "chi", "--mu", "1,,2"], &["empty item"]);
+}
+
+#[test]
+fn clap_errors_exit_two() {
+    assert_input_error(&["theory", "no-such-quantity"], &["no-such-quantity"]);
+    assert_input_error(&["theory", "chi", "--case", "III"], &["III"]);
+    assert_input_error(&["theory", "zeta", "--format", "xml"], &["xml"]);
+}
