@@ -1,0 +1,384 @@
+//! Setup of an MD run, in the TOML style of the DSMC solver (tables
+//! `[system]`, `[[impurity]]`, `[walls.lower]`, `[walls.upper]`, `[drive]`,
+//! `[numerics]`, `[sampling]`; unknown keys are errors).
+//!
+//! Reduced units: gas mass `m = 1`, gas diameter `sigma = 1`, lower-wall
+//! temperature `T- = 1` (for periodic boxes the initial temperature sets the
+//! unit). Coordinates: `x` (index 0) is the direction of wall motion, `y`
+//! (index 1) is normal to the walls, `z` (index 2, spheres) is periodic.
+//! Walls act on particle centres: a centre reflects at `y = -h/2` and
+//! `y = +h/2` (the DSMC convention, so profiles are directly comparable).
+
+use crate::error::{MdError, Result, non_negative, positive};
+use serde::{Deserialize, Serialize};
+
+/// The whole setup of an MD run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Setup {
+    /// Gas, box and restitution.
+    pub system: SystemSpec,
+    /// Impurity species (real particles at small concentration).
+    #[serde(default)]
+    pub impurity: Vec<ImpuritySpec>,
+    /// Walls at `y = +-h/2`; absent means a fully periodic box.
+    #[serde(default)]
+    pub walls: Option<Walls>,
+    /// Energy input: none (free cooling, or walls only) or the white-noise thermostat.
+    #[serde(default)]
+    pub drive: Drive,
+    /// Numerical parameters.
+    #[serde(default)]
+    pub numerics: Numerics,
+    /// Slab sampling.
+    #[serde(default)]
+    pub sampling: Sampling,
+}
+
+/// `[system]`: dimension, gas particles, packing fraction, box, restitution.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SystemSpec {
+    /// Spatial dimension, 2 (disks) or 3 (spheres).
+    pub d: u32,
+    /// Number of gas particles.
+    pub n: usize,
+    /// Solid volume (area) fraction of all particles, `phi = sum_i v_i / V`.
+    pub phi: f64,
+    /// Gas-gas coefficient of normal restitution in `(0, 1]`.
+    pub alpha: f64,
+    /// Slab width `h` (distance between the walls, along y). Absent: a cube
+    /// (square) of volume `V = sum_i v_i / phi`. Present: `L_y = h` and the
+    /// periodic lengths `L_x = L_z = (V/h)^{1/(d-1)}`.
+    #[serde(default)]
+    pub h: Option<f64>,
+    /// Impurity-impurity restitution; absent means impurities do not collide
+    /// with each other (the tracer limit), present means they collide with it.
+    #[serde(default)]
+    pub alpha_impurity_impurity: Option<f64>,
+    /// Initial temperature of all species (default 1).
+    #[serde(default = "one")]
+    pub temperature: f64,
+    /// Master seed of the random streams.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// `[[impurity]]`: one impurity species.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImpuritySpec {
+    /// Mass ratio `mu = m0/m > 0`.
+    pub mu: f64,
+    /// Diameter ratio `omega = sigma0/sigma > 0`.
+    pub omega: f64,
+    /// Impurity-gas restitution in `(0, 1]`.
+    pub alpha0: f64,
+    /// Number of impurity particles of this species.
+    pub number: usize,
+}
+
+/// `[walls.lower]` and `[walls.upper]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Walls {
+    /// The wall at `y = -h/2`.
+    pub lower: Wall,
+    /// The wall at `y = +h/2`.
+    pub upper: Wall,
+}
+
+/// Kind of wall.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WallKind {
+    /// Diffuse re-emission with full accommodation: normal velocity from the
+    /// flux-weighted (Rayleigh) law `P(v_n) ~ v_n exp(-m v_n^2/(2T))`,
+    /// tangential components Maxwellian at `T`, shifted by the wall speed along x.
+    Thermal,
+    /// Specular reflection `v_y -> -v_y`.
+    Specular,
+}
+
+/// One wall.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wall {
+    /// Thermal or specular.
+    pub kind: WallKind,
+    /// Wall temperature (thermal walls), `> 0`.
+    #[serde(default = "one")]
+    pub temperature: f64,
+    /// Wall speed along x, `U`.
+    #[serde(default)]
+    pub velocity: f64,
+}
+
+/// Kind of bulk drive.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum DriveKind {
+    /// No bulk drive (free cooling in a box, or driving by the walls: Case II).
+    #[default]
+    None,
+    /// White-noise thermostat (Case I): Gaussian velocity kicks
+    /// `dv = xi sqrt(dt_kick) N(0, 1)` per component, same `xi^2` for all species.
+    WhiteNoise,
+}
+
+/// How `xi^2` is chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Xi2Rule {
+    /// Local balance (default): in every slab `m xi^2 = 2 Q/(d n)`, with `Q`
+    /// the measured gas-gas energy loss per unit volume and time (running
+    /// average over `drive.balance_time`), i.e. `m xi^2 = T zeta` locally.
+    #[default]
+    LocalBalance,
+    /// A fixed, uniform `xi^2` (`drive.xi2`).
+    Fixed,
+}
+
+/// `[drive]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Drive {
+    /// `none` or `white_noise`.
+    #[serde(default)]
+    pub kind: DriveKind,
+    /// `local_balance` or `fixed`.
+    #[serde(default)]
+    pub rule: Xi2Rule,
+    /// `xi^2` for the `fixed` rule (velocity variance per unit time per component).
+    #[serde(default)]
+    pub xi2: f64,
+    /// Interval between kicks in units of the initial Enskog mean free time
+    /// `1/nu_E` (default 0.1).
+    #[serde(default = "default_kick")]
+    pub kick_interval: f64,
+    /// Averaging time of the local balance in units of the initial mean free time
+    /// (default 20).
+    #[serde(default = "default_balance")]
+    pub balance_time: f64,
+    /// Remove the mass-weighted mean kick in every slab (keeps the total
+    /// momentum fixed; default true for periodic boxes, false with walls).
+    #[serde(default)]
+    pub remove_drift: Option<bool>,
+}
+
+fn default_kick() -> f64 {
+    0.1
+}
+fn default_balance() -> f64 {
+    20.0
+}
+
+impl Default for Drive {
+    fn default() -> Self {
+        Drive {
+            kind: DriveKind::None,
+            rule: Xi2Rule::LocalBalance,
+            xi2: 0.0,
+            kick_interval: default_kick(),
+            balance_time: default_balance(),
+            remove_drift: None,
+        }
+    }
+}
+
+/// `[numerics]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Numerics {
+    /// TC model (Luding and McNamara 1998): a collision of a particle whose
+    /// previous collision happened less than `t_c` ago is elastic. In units of
+    /// the initial Enskog mean free time (default 1e-5; 0 disables it).
+    #[serde(default = "default_tc")]
+    pub t_c: f64,
+    /// Minimum cell side in units of the largest contact distance (>= 1).
+    /// Absent: `0.6 (V/N)^{1/d}` (about 4.6 cells per particle in 3-D), at
+    /// least the largest contact distance (the fastest choice in the
+    /// benchmark at phi = 0.1).
+    #[serde(default)]
+    pub cell_size: Option<f64>,
+    /// Runaway detector: stop when the measured collision rate per particle
+    /// exceeds this multiple of the Enskog estimate at the current temperature
+    /// (default 100).
+    #[serde(default = "default_rate")]
+    pub max_rate_factor: f64,
+}
+
+fn default_tc() -> f64 {
+    1e-5
+}
+fn default_rate() -> f64 {
+    100.0
+}
+
+impl Default for Numerics {
+    fn default() -> Self {
+        Numerics {
+            t_c: default_tc(),
+            cell_size: None,
+            max_rate_factor: default_rate(),
+        }
+    }
+}
+
+/// `[sampling]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sampling {
+    /// Number of slabs (bins) along y.
+    #[serde(default = "default_slabs")]
+    pub slabs: usize,
+    /// Interval between snapshots of the kinetic fields, in units of the
+    /// initial mean free time (default 0.5).
+    #[serde(default = "default_snap")]
+    pub interval: f64,
+}
+
+fn default_slabs() -> usize {
+    1
+}
+fn default_snap() -> f64 {
+    0.5
+}
+
+impl Default for Sampling {
+    fn default() -> Self {
+        Sampling {
+            slabs: default_slabs(),
+            interval: default_snap(),
+        }
+    }
+}
+
+impl Setup {
+    /// A periodic box of `n` gas particles (no impurities, no drive).
+    pub fn periodic(d: u32, n: usize, phi: f64, alpha: f64, seed: u64) -> Self {
+        Setup {
+            system: SystemSpec {
+                d,
+                n,
+                phi,
+                alpha,
+                h: None,
+                alpha_impurity_impurity: None,
+                temperature: 1.0,
+                seed,
+            },
+            impurity: Vec::new(),
+            walls: None,
+            drive: Drive::default(),
+            numerics: Numerics::default(),
+            sampling: Sampling::default(),
+        }
+    }
+
+    /// Total number of particles (gas plus impurities).
+    pub fn total_particles(&self) -> usize {
+        self.system.n + self.impurity.iter().map(|s| s.number).sum::<usize>()
+    }
+
+    /// Check every parameter; errors name the key and the valid range.
+    pub fn validate(&self) -> Result<()> {
+        let s = &self.system;
+        if s.d != 2 && s.d != 3 {
+            return Err(MdError::out_of_range(
+                "system.d",
+                s.d,
+                "2 (disks) or 3 (spheres)",
+            ));
+        }
+        if s.n < 2 {
+            return Err(MdError::out_of_range("system.n", s.n, ">= 2"));
+        }
+        if !(s.phi.is_finite() && s.phi > 0.0 && s.phi < 0.5) {
+            return Err(MdError::out_of_range(
+                "system.phi",
+                s.phi,
+                "in (0, 0.5) (the lattice initialiser's range)",
+            ));
+        }
+        restitution("system.alpha", s.alpha)?;
+        if let Some(a) = s.alpha_impurity_impurity {
+            restitution("system.alpha_impurity_impurity", a)?;
+        }
+        if let Some(h) = s.h {
+            positive("system.h", h)?;
+        }
+        positive("system.temperature", s.temperature)?;
+        for (k, imp) in self.impurity.iter().enumerate() {
+            positive(&format!("impurity[{k}].mu"), imp.mu)?;
+            positive(&format!("impurity[{k}].omega"), imp.omega)?;
+            restitution(&format!("impurity[{k}].alpha0"), imp.alpha0)?;
+        }
+        if self.impurity.len() > 200 {
+            return Err(MdError::out_of_range(
+                "impurity (number of species)",
+                self.impurity.len(),
+                "<= 200",
+            ));
+        }
+        if let Some(w) = &self.walls {
+            if s.h.is_none() {
+                return Err(MdError::out_of_range(
+                    "system.h",
+                    "absent",
+                    "required (> 0) when [walls] are given",
+                ));
+            }
+            for (name, wall) in [("walls.lower", &w.lower), ("walls.upper", &w.upper)] {
+                positive(&format!("{name}.temperature"), wall.temperature)?;
+                if !wall.velocity.is_finite() {
+                    return Err(MdError::out_of_range(
+                        &format!("{name}.velocity"),
+                        wall.velocity,
+                        "finite",
+                    ));
+                }
+            }
+        }
+        let d = &self.drive;
+        positive("drive.kick_interval", d.kick_interval)?;
+        positive("drive.balance_time", d.balance_time)?;
+        if d.kind == DriveKind::WhiteNoise && d.rule == Xi2Rule::Fixed {
+            non_negative("drive.xi2", d.xi2)?;
+        }
+        non_negative("numerics.t_c", self.numerics.t_c)?;
+        if let Some(c) = self.numerics.cell_size
+            && !(c.is_finite() && c >= 1.0)
+        {
+            return Err(MdError::out_of_range("numerics.cell_size", c, ">= 1"));
+        }
+        if !(self.numerics.max_rate_factor.is_finite() && self.numerics.max_rate_factor > 1.0) {
+            return Err(MdError::out_of_range(
+                "numerics.max_rate_factor",
+                self.numerics.max_rate_factor,
+                "> 1",
+            ));
+        }
+        if self.sampling.slabs == 0 || self.sampling.slabs > 100_000 {
+            return Err(MdError::out_of_range(
+                "sampling.slabs",
+                self.sampling.slabs,
+                "in [1, 100000]",
+            ));
+        }
+        positive("sampling.interval", self.sampling.interval)?;
+        Ok(())
+    }
+}
+
+fn restitution(name: &str, a: f64) -> Result<f64> {
+    if a.is_finite() && a > 0.0 && a <= 1.0 {
+        Ok(a)
+    } else {
+        Err(MdError::out_of_range(name, a, "in (0, 1]"))
+    }
+}

@@ -1,0 +1,144 @@
+//! Engine invariants: validate() during runs, conservation laws, error messages.
+
+use granseg_md::setup::{Drive, DriveKind, ImpuritySpec, Wall, WallKind, Walls, Xi2Rule};
+use granseg_md::{MdError, Setup, System};
+
+fn run_validated<const D: usize>(setup: &Setup, steps: usize, dt: f64) -> System<D> {
+    let mut s = System::<D>::new(setup).unwrap();
+    s.validate().unwrap();
+    for k in 1..=steps {
+        s.run_until(k as f64 * dt).unwrap();
+        s.validate().unwrap();
+    }
+    s
+}
+
+#[test]
+fn elastic_box_conserves_energy_and_momentum_3d() {
+    let setup = Setup::periodic(3, 500, 0.3, 1.0, 7);
+    let s0 = System::<3>::new(&setup).unwrap();
+    let h0 = s0.homogeneous();
+    let s = run_validated::<3>(&setup, 20, 0.25);
+    let h = s.homogeneous();
+    assert!(s.counters().collisions > 10_000, "{:?}", s.counters());
+    let rel = (h.kinetic_energy - h0.kinetic_energy).abs() / h0.kinetic_energy;
+    assert!(rel < 1e-10, "energy drift {rel}");
+    for a in 0..3 {
+        assert!(h.momentum[a].abs() < 1e-9, "momentum {:?}", h.momentum);
+    }
+}
+
+#[test]
+fn elastic_box_conserves_energy_and_momentum_2d() {
+    let setup = Setup::periodic(2, 400, 0.4, 1.0, 3);
+    let s0 = System::<2>::new(&setup).unwrap();
+    let h0 = s0.homogeneous();
+    let s = run_validated::<2>(&setup, 20, 0.25);
+    let h = s.homogeneous();
+    assert!(s.counters().collisions > 2_000);
+    let rel = (h.kinetic_energy - h0.kinetic_energy).abs() / h0.kinetic_energy;
+    assert!(rel < 1e-10, "energy drift {rel}");
+    assert!(h.momentum.iter().all(|p| p.abs() < 1e-9));
+}
+
+#[test]
+fn mixture_with_walls_and_thermostat_stays_valid() {
+    let mut setup = Setup::periodic(3, 600, 0.1, 0.8, 11);
+    setup.system.h = Some(12.0);
+    setup.impurity = vec![
+        ImpuritySpec {
+            mu: 2.0,
+            omega: 1.5,
+            alpha0: 0.7,
+            number: 20,
+        },
+        ImpuritySpec {
+            mu: 0.5,
+            omega: 0.8,
+            alpha0: 0.9,
+            number: 20,
+        },
+    ];
+    setup.system.alpha_impurity_impurity = Some(0.9);
+    let wall = Wall {
+        kind: WallKind::Thermal,
+        temperature: 1.0,
+        velocity: 0.5,
+    };
+    setup.walls = Some(Walls {
+        lower: wall,
+        upper: Wall {
+            kind: WallKind::Thermal,
+            temperature: 2.0,
+            velocity: -0.5,
+        },
+    });
+    setup.drive = Drive {
+        kind: DriveKind::WhiteNoise,
+        rule: Xi2Rule::LocalBalance,
+        ..Drive::default()
+    };
+    setup.sampling.slabs = 6;
+    let mut s = System::<3>::new(&setup).unwrap();
+    s.start_sampling();
+    for k in 1..=10 {
+        s.run_until(k as f64 * 0.5).unwrap();
+        s.validate().unwrap();
+    }
+    s.end_block();
+    assert!(s.counters().wall > 0 && s.counters().kicks > 0);
+    let series = s.series().unwrap();
+    assert_eq!(series.blocks.len(), 1);
+    assert_eq!(series.blocks[0].fields["n"].len(), 6);
+}
+
+#[test]
+fn specular_walls_conserve_energy_when_elastic() {
+    let mut setup = Setup::periodic(2, 300, 0.3, 1.0, 5);
+    setup.system.h = Some(15.0);
+    let wall = Wall {
+        kind: WallKind::Specular,
+        temperature: 1.0,
+        velocity: 0.0,
+    };
+    setup.walls = Some(Walls {
+        lower: wall,
+        upper: wall,
+    });
+    let e0 = System::<2>::new(&setup)
+        .unwrap()
+        .homogeneous()
+        .kinetic_energy;
+    let s = run_validated::<2>(&setup, 10, 0.5);
+    let e = s.homogeneous().kinetic_energy;
+    assert!(((e - e0) / e0).abs() < 1e-10);
+    assert!(s.counters().wall > 0);
+}
+
+#[test]
+fn bad_input_names_key_and_range() {
+    let mut setup = Setup::periodic(3, 100, 0.1, 1.3, 1);
+    let e = System::<3>::new(&setup).unwrap_err().to_string();
+    assert!(
+        e.contains("system.alpha = 1.3") && e.contains("(0, 1]"),
+        "{e}"
+    );
+    setup.system.alpha = 0.9;
+    setup.system.phi = 0.6;
+    let e = System::<3>::new(&setup).unwrap_err().to_string();
+    assert!(e.contains("system.phi"), "{e}");
+    // a packing the lattice cannot reach (big impurities)
+    let mut setup = Setup::periodic(3, 1000, 0.45, 0.9, 1);
+    setup.impurity = vec![ImpuritySpec {
+        mu: 1.0,
+        omega: 1.3,
+        alpha0: 0.9,
+        number: 10,
+    }];
+    setup.system.alpha_impurity_impurity = Some(0.9);
+    let e = System::<3>::new(&setup).unwrap_err();
+    assert!(matches!(e, MdError::Packing { .. }), "{e}");
+    let setup = Setup::periodic(3, 100, 0.1, 0.9, 1);
+    let e = System::<2>::new(&setup).unwrap_err().to_string();
+    assert!(e.contains("system.d"), "{e}");
+}
