@@ -35,7 +35,7 @@
 
 use super::moments::GasGradRates;
 use super::simple_shear::SimpleShearState;
-use crate::error::Result;
+use crate::error::{Result, TheoryError};
 use granseg_core::Dimension;
 use serde::{Deserialize, Serialize};
 
@@ -98,9 +98,25 @@ impl CouetteHeatFlux {
 /// `q_y = -lambda dT/dy`, `lambda0 = d(d+2)/(2(d-1)) eta0/m`, `nu = p/eta0`. Formula in the
 /// module doc; `lambda* = 1` at `alpha = 1`, decreasing with inelasticity.
 ///
-/// Errors: `alpha` outside `(0, 1]`.
+/// Grad's linear theory breaks down at strong inelasticity: for disks its `lambda*` crosses
+/// zero near `alpha = 0.27` (spheres: just below `alpha = 0.2`). A non-positive value is
+/// returned as an error rather than as a conductivity; [`CouetteHeatFlux::new`] gives the raw
+/// Grad numbers.
+///
+/// Errors: `alpha` outside `(0, 1]`; `lambda* <= 0` (no physical Grad solution).
 pub fn thermal_conductivity(d: Dimension, alpha: f64) -> Result<f64> {
-    Ok(CouetteHeatFlux::new(d, alpha)?.thermal_conductivity)
+    let h = CouetteHeatFlux::new(d, alpha)?;
+    if h.thermal_conductivity > 0.0 {
+        Ok(h.thermal_conductivity)
+    } else {
+        Err(TheoryError::NoSolution {
+            what: format!("Grad's Case II thermal conductivity (d = {d}, alpha = {alpha})"),
+            reason: format!(
+                "lambda* = {} <= 0: Grad's linear theory fails at this inelasticity",
+                h.thermal_conductivity
+            ),
+        })
+    }
 }
 
 #[cfg(test)]
