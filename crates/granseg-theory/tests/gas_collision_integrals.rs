@@ -20,7 +20,7 @@ use granseg_theory::gas::cooling::{ReferenceState, a2, a2_hcs, a2_white_noise, c
 use granseg_theory::gas::transport::{
     heat_flux_collision_frequency, shear_viscosity_collision_frequency,
 };
-use granseg_theory::gas::units::eta0;
+use granseg_theory::gas::units::{eta0, lambda0};
 use std::f64::consts::PI;
 
 /// Gauss-Hermite nodes and weights for `int exp(-x^2) h(x) dx` (Newton on the orthonormal
@@ -120,8 +120,27 @@ struct Moments {
     l_kappa: [f64; 2],
 }
 
+/// One quadrature point of the two-particle collision integrals: velocities before (`c1`, `c2`)
+/// and after (`v1`, `v2`) the collision with contact direction `s` (`s.g = sg > 0`), centre of
+/// mass `big_g`, and the weight `w` that already contains `f_M(c1) f_M(c2) (s.g)` and every
+/// quadrature factor (so `sum w F = int dc1 dc2 ds Theta(s.g)(s.g) f_M f_M F`).
+struct Point<const D: usize> {
+    c1: [f64; D],
+    c2: [f64; D],
+    v1: [f64; D],
+    big_g: [f64; D],
+    s: [f64; D],
+    sg: f64,
+    w: f64,
+}
+
+/// Cubature of `int dc1 dc2 ds Theta(s.g)(s.g) f_M(c1) f_M(c2) F` for the `N` integrands that
+/// `point` accumulates (see the file doc for the rule).
 #[allow(clippy::needless_range_loop)]
-fn collision_moments<const D: usize>(alpha: f64) -> Moments {
+fn cubature<const D: usize, const N: usize>(
+    alpha: f64,
+    mut point: impl FnMut(&Point<D>, &mut [f64; N]),
+) -> [f64; N] {
     let d = D as f64;
     let (hx, hw) = gauss_hermite(6);
     let (gx, gw) = gauss_legendre(48);
@@ -133,7 +152,7 @@ fn collision_moments<const D: usize>(alpha: f64) -> Moments {
     let ng_total = nh.pow(D as u32);
     let omega_d = if D == 3 { 4.0 * PI } else { 2.0 * PI };
     let norm = PI.powf(-d); // f_M(c1) f_M(c2) prefactor
-    let mut acc = [0.0f64; 8];
+    let mut acc = [0.0f64; N];
     for ig in 0..ng_total {
         let mut big_g = [0.0; D];
         let mut wg_c = 1.0;
@@ -151,14 +170,6 @@ fn collision_moments<const D: usize>(alpha: f64) -> Moments {
             let mut c2 = big_g;
             c1[D - 1] += 0.5 * g;
             c2[D - 1] -= 0.5 * g;
-            let c1sq = sq(&c1);
-            let c2sq = sq(&c2);
-            let s2_sum = s2(d, c1sq) + s2(d, c2sq);
-            let (s2_1, s2_2) = (s2(d, c1sq), s2(d, c2sq));
-            let r1 = r_tensor(&c1);
-            let r2 = r_tensor(&c2);
-            let sv1 = s_vector(&c1);
-            let sv2 = s_vector(&c2);
             for (xt, wt) in tx.iter().zip(&tw) {
                 // polar angle theta in (0, pi/2) (d = 3) or (-pi/2, pi/2) (d = 2) from g
                 let (theta, wtheta) = if D == 3 {
@@ -181,44 +192,69 @@ fn collision_moments<const D: usize>(alpha: f64) -> Moments {
                         s[D - 1] = theta.cos();
                         wphi = 1.0;
                     }
-                    let sg = g * theta.cos(); // sigma.g > 0
+                    let sg = g * theta.cos(); // s.g > 0
                     let w = norm * wg_c * wg * wtheta * wphi * sg;
                     let mut v1 = c1;
                     let mut v2 = c2;
                     collide_pair(&mut v1, &mut v2, 1.0, 1.0, alpha, &s);
-                    let v1sq = sq(&v1);
-                    let dc2 = v1sq - c1sq;
-                    let dc4 = v1sq * v1sq - c1sq * c1sq;
-                    acc[0] -= w * dc2;
-                    acc[1] -= w * s2_sum * dc2;
-                    acc[2] -= w * dc4;
-                    acc[3] -= w * s2_sum * dc4;
-                    // viscosity: psi = R, X = f_M R
-                    let r1p = r_tensor(&v1);
-                    let mut dr = r1p;
-                    for i in 0..D {
-                        for j in 0..D {
-                            dr[i][j] -= r1[i][j];
-                        }
-                    }
-                    let e0 = contract(&r2, &dr) + contract(&r1, &dr);
-                    let e1 = s2_1 * contract(&r2, &dr) + s2_2 * contract(&r1, &dr);
-                    acc[4] -= w * e0;
-                    acc[5] -= w * e1;
-                    // heat flux: psi = S, X = f_M S
-                    let sv1p = s_vector(&v1);
-                    let mut ds = sv1p;
-                    for i in 0..D {
-                        ds[i] -= sv1[i];
-                    }
-                    let k0 = dot(&sv2, &ds) + dot(&sv1, &ds);
-                    let k1 = s2_1 * dot(&sv2, &ds) + s2_2 * dot(&sv1, &ds);
-                    acc[6] -= w * k0;
-                    acc[7] -= w * k1;
+                    let p = Point {
+                        c1,
+                        c2,
+                        v1,
+                        big_g,
+                        s,
+                        sg,
+                        w,
+                    };
+                    point(&p, &mut acc);
                 }
             }
         }
     }
+    acc
+}
+
+#[allow(clippy::needless_range_loop)]
+fn collision_moments<const D: usize>(alpha: f64) -> Moments {
+    let d = D as f64;
+    let acc = cubature::<D, 8>(alpha, |p, acc| {
+        let (c1, c2, v1, w) = (&p.c1, &p.c2, &p.v1, p.w);
+        let c1sq = sq(c1);
+        let c2sq = sq(c2);
+        let (s2_1, s2_2) = (s2(d, c1sq), s2(d, c2sq));
+        let s2_sum = s2_1 + s2_2;
+        let v1sq = sq(v1);
+        let dc2 = v1sq - c1sq;
+        let dc4 = v1sq * v1sq - c1sq * c1sq;
+        acc[0] -= w * dc2;
+        acc[1] -= w * s2_sum * dc2;
+        acc[2] -= w * dc4;
+        acc[3] -= w * s2_sum * dc4;
+        // viscosity: psi = R, X = f_M R
+        let r1 = r_tensor(c1);
+        let r2 = r_tensor(c2);
+        let mut dr = r_tensor(v1);
+        for i in 0..D {
+            for j in 0..D {
+                dr[i][j] -= r1[i][j];
+            }
+        }
+        let e0 = contract(&r2, &dr) + contract(&r1, &dr);
+        let e1 = s2_1 * contract(&r2, &dr) + s2_2 * contract(&r1, &dr);
+        acc[4] -= w * e0;
+        acc[5] -= w * e1;
+        // heat flux: psi = S, X = f_M S
+        let sv1 = s_vector(c1);
+        let sv2 = s_vector(c2);
+        let mut ds = s_vector(v1);
+        for i in 0..D {
+            ds[i] -= sv1[i];
+        }
+        let k0 = dot(&sv2, &ds) + dot(&sv1, &ds);
+        let k1 = s2_1 * dot(&sv2, &ds) + s2_2 * dot(&sv1, &ds);
+        acc[6] -= w * k0;
+        acc[7] -= w * k1;
+    });
     Moments {
         mu2: [acc[0], acc[1]],
         mu4: [acc[2], acc[3]],
@@ -396,4 +432,213 @@ fn print_fourth_moment_integrals() {
         row::<2>(a);
         row::<3>(a);
     }
+}
+
+/// Collisional integrals of the Enskog heat flux (dimensionless, `n = v0 = sigma = 1`), each as
+/// `[a2^0, a2^1]`, with `tau = -(1/2) d_c.(c phi0)` (`= T d f0/dT`), `psi(c) = c^2 c`,
+/// `S(c) = c^2 - (d+2)/2`, `G` the centre-of-mass velocity:
+///
+/// * `Y_T = (1/d) int Theta(s.g)(s.g) phi0(1) tau(2) s.[psi(1') - psi(1)]`,
+/// * `Y_n = (1/d) int Theta(s.g)(s.g) phi0(1) phi0(2) s.[psi(1') - psi(1)]`,
+/// * `Z_a = (1/d) int Theta(s.g)(s.g)^2 [4 s.G - (1-alpha) s.g] s.[phi0(1) phi_M(2) S(2) c2 + (1 <-> 2)]`,
+/// * `Z_b = (1/d) int Theta(s.g)(s.g)^2 [4 s.G - (1-alpha) s.g] [phi0(1) tau(2) - phi0(2) tau(1)]`.
+#[allow(clippy::needless_range_loop)]
+fn enskog_heat_integrals<const D: usize>(alpha: f64) -> [[f64; 2]; 4] {
+    let d = D as f64;
+    let acc = cubature::<D, 8>(alpha, |p, acc| {
+        let (c1, c2, v1, w) = (&p.c1, &p.c2, &p.v1, p.w);
+        let c1sq = sq(c1);
+        let c2sq = sq(c2);
+        let (s2_1, s2_2) = (s2(d, c1sq), s2(d, c2sq));
+        let ds2 = |x: f64| x - (d + 2.0) / 2.0; // S2'(x)
+        // tau = phi_M [ (c^2 - d/2) + a2 tau1 ]
+        let tau0 = |x: f64| x - d / 2.0;
+        let tau1 = |x: f64| (x - d / 2.0) * s2(d, x) - x * ds2(x);
+        // s.[psi(1') - psi(1)]
+        let sp = dot(&p.s, v1) * sq(v1) - dot(&p.s, c1) * c1sq;
+        acc[0] += w * sp * tau0(c2sq) / d;
+        acc[1] += w * sp * (s2_1 * tau0(c2sq) + tau1(c2sq)) / d;
+        acc[2] += w * sp / d;
+        acc[3] += w * sp * (s2_1 + s2_2) / d;
+        let flux = p.sg * (4.0 * dot(&p.s, &p.big_g) - (1.0 - alpha) * p.sg);
+        let sc1 = (c1sq - (d + 2.0) / 2.0) * dot(&p.s, c1);
+        let sc2 = (c2sq - (d + 2.0) / 2.0) * dot(&p.s, c2);
+        acc[4] += w * flux * (sc2 + sc1) / d;
+        acc[5] += w * flux * (s2_1 * sc2 + sc1 * s2_2) / d;
+        acc[6] += w * flux * (tau0(c2sq) - tau0(c1sq)) / d;
+        acc[7] += w * flux * (s2_1 * tau0(c2sq) + tau1(c2sq) - s2_2 * tau0(c1sq) - tau1(c1sq)) / d;
+    });
+    [
+        [acc[0], acc[1]],
+        [acc[2], acc[3]],
+        [acc[4], acc[5]],
+        [acc[6], acc[7]],
+    ]
+}
+
+/// Print the Enskog heat-flux integrals (run with `--ignored --nocapture`).
+#[test]
+#[ignore]
+fn print_enskog_heat_integrals() {
+    fn row<const D: usize>(alpha: f64) {
+        let r = enskog_heat_integrals::<D>(alpha);
+        println!(
+            "{D} {alpha} {:.15} {:.15} {:.15} {:.15} {:.15} {:.15} {:.15} {:.15}",
+            r[0][0], r[0][1], r[1][0], r[1][1], r[2][0], r[2][1], r[3][0], r[3][1]
+        );
+    }
+    for a in [0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 1.0] {
+        row::<2>(a);
+        row::<3>(a);
+    }
+}
+
+/// Collisional integrals of the Enskog shear viscosity for the shear component `d_x u_y = 1`,
+/// as `[a2^0, a2^1]` (dimensionless), obtained from rotation-invariant contractions of the
+/// isotropic 4-tensors:
+///
+/// * `Y_u = int Theta(s.g)(s.g) phi0(1) s_x d_{c_y} phi0(2) [c1'_x c1'_y - c1_x c1_y]`,
+/// * `Z_ua = int Theta(s.g)(s.g)^2 s_x s_y [phi0(1) phi_M(2) c2_x c2_y + (1 <-> 2)]`,
+/// * `Z_ub = int Theta(s.g)(s.g)^2 s_x s_x s_y [phi0(1) d_{c_y} phi0(2) - phi0(2) d_{c_y} phi0(1)]`.
+fn enskog_shear_integrals<const D: usize>(alpha: f64) -> [[f64; 2]; 3] {
+    let d = D as f64;
+    let acc = cubature::<D, 10>(alpha, |p, acc| {
+        let (c1, c2, v1, w, s) = (&p.c1, &p.c2, &p.v1, p.w, &p.s);
+        let c1sq = sq(c1);
+        let c2sq = sq(c2);
+        let (s2_1, s2_2) = (s2(d, c1sq), s2(d, c2sq));
+        let ds2 = |x: f64| x - (d + 2.0) / 2.0;
+        // d_c phi0(2) phi0(1)/(phi_M phi_M) = -2 c2 [1 + a2 (S2(1) + S2(2) - S2'(2))]
+        let e2 = s2_1 + s2_2 - ds2(c2sq);
+        let e1 = s2_1 + s2_2 - ds2(c1sq);
+        // Y_u contractions: X1 = T_iikk, X2 = T_ikik
+        let x1 = -2.0 * dot(s, c2) * (sq(v1) - c1sq);
+        let x2 = -2.0 * (dot(c2, v1) * dot(s, v1) - dot(c2, c1) * dot(s, c1));
+        acc[0] += w * x1;
+        acc[1] += w * x1 * e2;
+        acc[2] += w * x2;
+        acc[3] += w * x2 * e2;
+        // Z_ua contractions U_iikk and U_ikik
+        let sc1 = dot(s, c1);
+        let sc2 = dot(s, c2);
+        acc[4] += w * p.sg * (c2sq + c1sq);
+        acc[5] += w * p.sg * (c2sq * s2_1 + c1sq * s2_2);
+        acc[6] += w * p.sg * (sc2 * sc2 + sc1 * sc1);
+        acc[7] += w * p.sg * (sc2 * sc2 * s2_1 + sc1 * sc1 * s2_2);
+        // Z_ub contraction V_iikk
+        acc[8] += w * p.sg * (-2.0 * sc2 + 2.0 * sc1);
+        acc[9] += w * p.sg * (-2.0 * sc2 * e2 + 2.0 * sc1 * e1);
+    });
+    let b = |x1: f64, x2: f64| (d * x2 - x1) / (d * (d + 2.0) * (d - 1.0));
+    [
+        [b(acc[0], acc[2]), b(acc[1], acc[3])],
+        [b(acc[4], acc[6]), b(acc[5], acc[7])],
+        [acc[8] / (d * (d + 2.0)), acc[9] / (d * (d + 2.0))],
+    ]
+}
+
+/// Print the Enskog shear integrals (run with `--ignored --nocapture`).
+#[test]
+#[ignore]
+fn print_enskog_shear_integrals() {
+    fn row<const D: usize>(alpha: f64) {
+        let r = enskog_shear_integrals::<D>(alpha);
+        println!(
+            "{D} {alpha} {:.15} {:.15} {:.15} {:.15} {:.15} {:.15}",
+            r[0][0], r[0][1], r[1][0], r[1][1], r[2][0], r[2][1]
+        );
+    }
+    for a in [0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 1.0] {
+        row::<2>(a);
+        row::<3>(a);
+    }
+}
+
+/// The heated Enskog NS coefficients assembled from the cubature integrals by the steps of
+/// `docs/derivations/gas_enskog_transport.md` (kinetic moment equations with the nonlocal
+/// collision source, collisional transfer of `f^(1)` and of the gradient of `f^(0) f^(0)`),
+/// against the closed forms of `gas::enskog_transport`, at `phi = 0.25`, d = 2 and 3.
+fn check_enskog_transport<const D: usize>() -> f64 {
+    use granseg_theory::gas::contact::{compressibility_factor, contact_value};
+    use granseg_theory::gas::enskog_transport::ns_transport;
+    use granseg_theory::gas::transport::CumulantCorrection;
+    let d = Dimension::from_const::<D>().unwrap();
+    let x = D as f64;
+    let phi = 0.25;
+    let g = contact_value(d, phi).unwrap();
+    // L = d ln g/d ln phi by central difference (independent of the library's derivative)
+    let h = 1e-5;
+    let l = phi
+        * (contact_value(d, phi + h).unwrap().ln() - contact_value(d, phi - h).unwrap().ln())
+        / (2.0 * h);
+    // n sigma^d from phi = n V_d(sigma), sigma = 1
+    let ns = phi / d.particle_volume(1.0);
+    let (nr, nk) = trial_norms::<D>();
+    let nu0 = nu(d);
+    let lam0 = lambda0(d, 1.0, 1.0, 0.5);
+    let et0 = eta0(d, 1.0, 1.0, 0.5);
+    let mut worst = 0.0f64;
+    for alpha in [0.3, 0.6, 0.8, 1.0] {
+        let m = collision_moments::<D>(alpha);
+        let q = enskog_heat_integrals::<D>(alpha);
+        let sh = enskog_shear_integrals::<D>(alpha);
+        let p_star = compressibility_factor(d, alpha, phi).unwrap();
+        let phi_dp = p_star - 1.0 + (p_star - 1.0) * l; // phi d p*/d phi
+        for approx in [
+            CumulantCorrection::Maxwellian,
+            CumulantCorrection::FirstSonine,
+        ] {
+            let a2v = approx.a2(d, alpha, ReferenceState::WhiteNoise);
+            let ev = |v: [f64; 2]| v[0] + a2v * v[1];
+            let nu_kappa = g * ev(m.l_kappa) / nk / nu0;
+            let nu_eta = g * ev(m.l_eta) / nr / nu0;
+            // heat flux: kinetic parts (n = m = 1, T = 1/2, v0 = 1)
+            let lambda_k = (x - 1.0) / x
+                * (2.0 * (1.0 + a2v) - p_star - 4.0 * ns * g * ev(q[0]) / (x + 2.0))
+                / nu_kappa;
+            let mu_k = (x - 1.0) / x
+                * ((1.0 + a2v)
+                    - p_star
+                    - phi_dp
+                    - (1.0 + 0.5 * l) * 4.0 * ns * g * ev(q[1]) / (x + 2.0))
+                / nu_kappa;
+            let transfer = 1.0 + (1.0 + alpha) * ns * g * ev(q[2]) / (2.0 * (x + 2.0));
+            let lambda_c = -(1.0 + alpha) * g * ns * ns * ev(q[3]) / 16.0 / lam0;
+            let lambda = lambda_k * transfer + lambda_c;
+            let mu = mu_k * transfer;
+            // shear viscosity
+            let eta_k = (1.0 + 2.0 * ns * g * ev(sh[0])) / nu_eta;
+            let eta_c = (1.0 + alpha) / 8.0 * g * ns * ns * ev(sh[2]) / et0;
+            let eta = eta_k * (1.0 + (1.0 + alpha) * ns * g * ev(sh[1])) + eta_c;
+            let t = ns_transport(d, alpha, phi, approx).unwrap();
+            for (what, got, want) in [
+                ("eta_k*", eta_k, t.eta_k),
+                ("eta*", eta, t.eta),
+                ("lambda_k*", lambda_k, t.lambda_k),
+                ("lambda*", lambda, t.lambda),
+                ("mu_k*", mu_k, t.mu_k),
+                ("mu*", mu, t.mu),
+            ] {
+                let err = (got - want).abs();
+                worst = worst.max(err);
+                assert!(
+                    err < 1e-9 * (1.0 + want.abs()),
+                    "d = {D}, alpha = {alpha}, {approx:?}: {what}: cubature {got:.12} vs closed form {want:.12}"
+                );
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn enskog_transport_disks() {
+    let w = check_enskog_transport::<2>();
+    eprintln!("d = 2: worst |assembled - closed form| = {w:e}");
+}
+
+#[test]
+fn enskog_transport_spheres() {
+    let w = check_enskog_transport::<3>();
+    eprintln!("d = 3: worst |assembled - closed form| = {w:e}");
 }

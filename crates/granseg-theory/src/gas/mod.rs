@@ -4,7 +4,8 @@
 //! ([`transport`]; the first-order heat-flux distribution used by the tracer "thermal force" is
 //! documented there), and the moderately dense (Enskog) gas: contact values of the pair
 //! correlation and equation of state ([`contact`]) and the Enskog cooling rate and cumulant of
-//! the homogeneous states ([`enskog`]).
+//! the homogeneous states ([`enskog`]), and the NS transport coefficients of the heated
+//! Enskog gas ([`enskog_transport`]).
 //!
 //! Reduced units: `m = sigma = 1`; rates in units of `nu = p/eta0` (see each module for which
 //! `p`). Derivations: `docs/derivations/gas_*.md`.
@@ -12,5 +13,6 @@
 pub mod contact;
 pub mod cooling;
 pub mod enskog;
+pub mod enskog_transport;
 pub mod transport;
 pub mod units;
