@@ -101,3 +101,62 @@ fn mixture_contact_value_properties() {
         }
     }
 }
+
+#[test]
+fn heated_enskog_transport_over_the_physical_range() {
+    use granseg_theory::gas::enskog_transport::ns_transport;
+    use granseg_theory::gas::transport::CumulantCorrection;
+    for d in DIMS {
+        let max = max_volume_fraction(d);
+        for i in 0..=16 {
+            let alpha = 0.2 + 0.8 * i as f64 / 16.0;
+            for j in 1..20 {
+                let phi = max * j as f64 / 20.0;
+                for a in [
+                    CumulantCorrection::Maxwellian,
+                    CumulantCorrection::FirstSonine,
+                ] {
+                    let t = ns_transport(d, alpha, phi, a).unwrap();
+                    for v in [
+                        t.eta,
+                        t.lambda,
+                        t.mu,
+                        t.bulk_viscosity,
+                        t.eta_k,
+                        t.lambda_k,
+                        t.mu_k,
+                    ] {
+                        assert!(v.is_finite(), "{d} {alpha} {phi} {a:?}: {t:?}");
+                    }
+                    assert!(
+                        t.eta > 0.0 && t.lambda > 0.0 && t.bulk_viscosity > 0.0,
+                        "{t:?}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Table for the report (run with `--ignored --nocapture`).
+#[test]
+#[ignore]
+fn print_enskog_table() {
+    use granseg_theory::gas::enskog_transport::ns_transport;
+    use granseg_theory::gas::transport::CumulantCorrection;
+    for d in DIMS {
+        for phi in [0.1, 0.2] {
+            println!(
+                "d = {d}, phi = {phi}: alpha, g, p*, eta*, lambda*, mu* (with a2) | lambda* (a2 = 0)"
+            );
+            for alpha in [0.5, 0.6, 0.7, 0.8, 0.9, 1.0] {
+                let t = ns_transport(d, alpha, phi, CumulantCorrection::FirstSonine).unwrap();
+                let m = ns_transport(d, alpha, phi, CumulantCorrection::Maxwellian).unwrap();
+                println!(
+                    "{alpha:.1} {:.5} {:.5} {:.5} {:.5} {:+.5} | {:.5}",
+                    t.g, t.p_star, t.eta, t.lambda, t.mu, m.lambda
+                );
+            }
+        }
+    }
+}
