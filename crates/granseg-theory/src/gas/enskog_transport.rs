@@ -31,6 +31,13 @@
 //! first-Sonine `eta0`, `lambda0`). Derivation: `docs/derivations/gas_enskog_transport.md`; every
 //! collisional integral is checked against an independent cubature in
 //! `tests/gas_collision_integrals.rs`. Only the white-noise heated state is implemented.
+//!
+//! **First-order distribution.** In the Enskog gas `f^(1)` carries only the *kinetic* fluxes: its
+//! heat-flux part has the dilute form of [`super::transport`] with `q` replaced by the kinetic heat
+//! flux, `f^(1)_q = f_M (2m/((d+2) n T^2)) (m V^2/(2T) - (d+2)/2) V.q_k`,
+//! `q_k = -lambda0 [lambda_k* grad T + mu_k* (T/n) grad n]` ([`EnskogNsTransport::lambda_k`],
+//! [`EnskogNsTransport::mu_k`]); use this (not the total `lambda*`, `mu*`) for the thermal force
+//! on an impurity in the Enskog-Lorentz equation.
 
 use super::contact::{compressibility_factor, contact_value, contact_value_log_derivative};
 use super::cooling::{ReferenceState, cooling_rate};
