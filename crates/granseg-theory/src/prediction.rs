@@ -18,6 +18,7 @@
 use crate::error::{Result, TheoryError};
 use crate::gas::cooling::{self, ReferenceState};
 use crate::gas::transport::{CumulantCorrection, ns_transport};
+use crate::shear::{self, SimpleShearState};
 use granseg_core::Mechanics;
 use granseg_core::error::CoreError;
 use serde::{Deserialize, Serialize};
@@ -53,23 +54,6 @@ pub struct SonineLevels {
     pub second: Option<f64>,
 }
 
-/// Simple shear flow of the gas (Grad's method): reduced shear rate and pressure tensor.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ShearState {
-    /// Reduced shear rate `a* = a/nu` of the steady simple shear flow.
-    pub a_star: f64,
-    /// `P_xx/p` (x: flow direction).
-    pub p_xx: f64,
-    /// `P_yy/p` (y: gradient direction).
-    pub p_yy: f64,
-    /// `P_zz/p` (vorticity direction; equal to `P_yy/p` in Grad's theory, absent for disks).
-    pub p_zz: Option<f64>,
-    /// `P_xy/p`.
-    pub p_xy: f64,
-    /// Reduced non-Newtonian shear viscosity `eta* = -P_xy/(p a*)`.
-    pub eta_star: f64,
-}
-
 /// All theory values for one parameter point; see the module doc.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Prediction {
@@ -95,13 +79,15 @@ pub struct Prediction {
     /// NS density coefficient of the heat flux `mu* = n mu/(T lambda0)` of the heated gas.
     pub mu_star: f64,
     /// Grad's thermal conductivity `lambda*` of the sheared gas with uniform heat flux
-    /// (Case II).
+    /// (Case II; [`shear::thermal_conductivity`]).
     pub lambda_star_grad: Option<f64>,
-    /// Simple shear flow of the gas (Grad).
-    pub shear: Option<ShearState>,
+    /// Steady simple shear flow of the gas (Grad): reduced shear rate `a*`, pressure
+    /// tensor `P_ij/p`, viscosity ([`shear::SimpleShearState::new`]).
+    pub shear: Option<SimpleShearState>,
     /// Temperature ratio of Case I, `chi_I zeta0(chi_I) = mu zeta`.
     pub chi_i: Option<f64>,
-    /// Temperature ratio of Case II (Grad, impurity in simple shear flow).
+    /// Temperature ratio of Case II (Grad, impurity in simple shear flow;
+    /// [`shear::temperature_ratio`]).
     pub chi_ii: Option<f64>,
     /// Temperature ratio of the homogeneous cooling state, `zeta0(chi) = zeta`.
     pub chi_hcs: Option<f64>,
@@ -171,15 +157,15 @@ pub fn predict(mechanics: &Mechanics, case: Case, phi: f64) -> Result<Prediction
     let lambda_star_grad = keep(
         &mut failures,
         "lambda_star_grad",
-        not_available("Grad's Case II thermal conductivity"),
+        shear::thermal_conductivity(d, alpha),
     );
     let shear = keep(
         &mut failures,
         "shear",
-        not_available::<ShearState>("simple shear flow"),
+        shear::SimpleShearState::new(d, alpha),
     );
     let chi_i = keep(&mut failures, "chi_i", not_available("chi_I"));
-    let chi_ii = keep(&mut failures, "chi_ii", not_available("chi_II"));
+    let chi_ii = keep(&mut failures, "chi_ii", shear::temperature_ratio(mechanics));
     let chi_hcs = keep(&mut failures, "chi_hcs", not_available("chi_HCS"));
     let chi = match case {
         Case::I => chi_i,

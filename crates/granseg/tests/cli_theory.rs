@@ -157,12 +157,16 @@ fn aligned_table_is_aligned() {
     assert!(o.status.success());
     let text = stdout(&o);
     let lines: Vec<&str> = text.lines().collect();
-    // title, header, rule, 3 rows
-    let header = lines[1];
-    let rule = lines[2];
-    assert!(rule.chars().all(|c| c == '-' || c == ' '), "{text}");
-    assert_eq!(header.len(), rule.len(), "{text}");
-    for row in &lines[3..6] {
+    // title, "with d = 3, state = white_noise", header, rule, 3 rows
+    assert!(lines[1].starts_with("with d = 3"), "{text}");
+    let r = lines
+        .iter()
+        .position(|l| !l.is_empty() && l.chars().all(|c| c == '-' || c == ' '))
+        .expect("a rule line");
+    let rule = lines[r];
+    assert_eq!(lines[r - 1].len(), rule.len(), "{text}");
+    assert!(lines[r - 1].trim_start().starts_with("alpha"), "{text}");
+    for row in &lines[r + 1..r + 4] {
         assert_eq!(row.len(), rule.len(), "{text}");
     }
 }
@@ -234,4 +238,57 @@ fn clap_errors_exit_two() {
     assert_input_error(&["theory", "no-such-quantity"], &["no-such-quantity"]);
     assert_input_error(&["theory", "chi", "--case", "III"], &["III"]);
     assert_input_error(&["theory", "zeta", "--format", "xml"], &["xml"]);
+}
+
+#[test]
+fn paper_is_the_default_and_parses_as_json() {
+    let o = granseg(&["theory"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stdout(&o).contains("lambda_star_II"), "{}", stdout(&o));
+    let o = granseg(&["theory", "paper", "--format", "json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("paper JSON");
+    let t1 = v["temperature_ratio_and_thermal_diffusion"]
+        .as_array()
+        .unwrap();
+    assert_eq!(t1.len(), 14, "7 mass ratios x 2 cases");
+    for key in [
+        "d",
+        "alpha",
+        "alpha0",
+        "mu",
+        "omega",
+        "case",
+        "chi",
+        "Lambda_first",
+        "Lambda_modified",
+        "Lambda_second",
+    ] {
+        assert!(t1[0].get(key).is_some(), "{key} missing: {}", t1[0]);
+    }
+    let t2 = v["thermal_conductivity"].as_array().unwrap();
+    assert_eq!(t2.len(), 6, "alpha = 0.5, 0.6, ..., 1");
+    let last = &t2[5];
+    assert_eq!(last["alpha"], 1.0);
+    for key in ["lambda_star_I", "lambda_star_II"] {
+        assert!(
+            (last[key].as_f64().unwrap() - 1.0).abs() < 1e-12,
+            "{key}: {last}"
+        );
+    }
+}
+
+#[test]
+fn identical_impurity_has_chi_one() {
+    let o = granseg(&[
+        "theory", "chi", "--case", "II", "--dim", "2,3", "--alpha", "0.5:1:3", "--format", "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = csv(&o);
+    let j = h.iter().position(|c| c == "chi_II").expect("chi_II column");
+    assert_eq!(rows.len(), 6);
+    for r in rows {
+        let chi: f64 = r[j].parse().unwrap();
+        assert!((chi - 1.0).abs() < 1e-10, "chi_II = {chi} in {r:?}");
+    }
 }

@@ -127,6 +127,12 @@ fn parse_count(name: &str, item: &str, whole: &str) -> Result<usize, ParamError>
     })
 }
 
+/// Round to 12 significant digits, so that range points land on the decimal values a
+/// user expects (`0.125`, not `0.12500000000000003`).
+fn round12(x: f64) -> f64 {
+    format!("{x:.11e}").parse().unwrap_or(x)
+}
+
 /// Expand one range item `a:b:n` or `a:b:log:n`.
 fn parse_range(name: &str, item: &str, whole: &str) -> Result<Vec<f64>, ParamError> {
     let parts: Vec<&str> = item.split(':').collect();
@@ -185,9 +191,9 @@ fn parse_range(name: &str, item: &str, whole: &str) -> Result<Vec<f64>, ParamErr
             if i == n - 1 {
                 b
             } else if log {
-                (a.ln() + (b.ln() - a.ln()) * i as f64 / last).exp()
+                round12((a.ln() + (b.ln() - a.ln()) * i as f64 / last).exp())
             } else {
-                a + (b - a) * i as f64 / last
+                round12(a + (b - a) * i as f64 / last)
             }
         })
         .collect();
@@ -365,6 +371,10 @@ pub struct Table {
     pub rows: Vec<Vec<Value>>,
     /// Notes printed below the aligned table (legend, sources).
     pub notes: Vec<String>,
+    /// Number of leading columns that are inputs: in the aligned text format, an input
+    /// column with the same value on every row (of two or more) is shown once above the
+    /// table instead (`with d = 3, alpha = 0.9`). CSV and JSON always have every column.
+    pub inputs: usize,
 }
 
 impl Table {
@@ -375,7 +385,14 @@ impl Table {
             columns: columns.into_iter().map(Into::into).collect(),
             rows: Vec::new(),
             notes: Vec::new(),
+            inputs: 0,
         }
+    }
+
+    /// Mark the first `n` columns as inputs (see [`Table::inputs`]).
+    pub fn with_inputs(mut self, n: usize) -> Self {
+        self.inputs = n;
+        self
     }
 
     /// Set the title (aligned text format only).
@@ -405,17 +422,33 @@ impl Table {
     }
 
     fn render_aligned(&self) -> String {
-        let cells: Vec<Vec<String>> = self
+        // input columns constant over all rows are shown once, above the table
+        let constant = |j: usize| {
+            j < self.inputs
+                && self.rows.len() > 1
+                && self.rows.iter().all(|r| r.get(j) == self.rows[0].get(j))
+        };
+        let shown: Vec<usize> = (0..self.columns.len()).filter(|&j| !constant(j)).collect();
+        let fixed: Vec<String> = (0..self.columns.len())
+            .filter(|&j| constant(j))
+            .map(|j| format!("{} = {}", self.columns[j], self.rows[0][j].human()))
+            .collect();
+        let columns: Vec<&String> = shown.iter().map(|&j| &self.columns[j]).collect();
+        let raw_rows: Vec<Vec<&Value>> = self
             .rows
             .iter()
-            .map(|r| r.iter().map(Value::human).collect())
+            .map(|r| shown.iter().map(|&j| &r[j]).collect())
             .collect();
-        let widths: Vec<usize> = (0..self.columns.len())
+        let cells: Vec<Vec<String>> = raw_rows
+            .iter()
+            .map(|r| r.iter().map(|v| v.human()).collect())
+            .collect();
+        let widths: Vec<usize> = (0..columns.len())
             .map(|j| {
                 cells
                     .iter()
                     .map(|r| r.get(j).map_or(0, |c| c.chars().count()))
-                    .chain(std::iter::once(self.columns[j].chars().count()))
+                    .chain(std::iter::once(columns[j].chars().count()))
                     .max()
                     .unwrap_or(0)
             })
@@ -424,8 +457,10 @@ impl Table {
         if let Some(t) = &self.title {
             let _ = writeln!(out, "{t}");
         }
-        let header: Vec<String> = self
-            .columns
+        if !fixed.is_empty() {
+            let _ = writeln!(out, "with {}", fixed.join(", "));
+        }
+        let header: Vec<String> = columns
             .iter()
             .zip(&widths)
             .map(|(c, &w)| format!("{c:>w$}"))
@@ -433,7 +468,7 @@ impl Table {
         let _ = writeln!(out, "{}", header.join("  ").trim_end());
         let rule: Vec<String> = widths.iter().map(|&w| "-".repeat(w)).collect();
         let _ = writeln!(out, "{}", rule.join("  "));
-        for (row, raw) in cells.iter().zip(&self.rows) {
+        for (row, raw) in cells.iter().zip(&raw_rows) {
             let line: Vec<String> = row
                 .iter()
                 .zip(&widths)
@@ -521,9 +556,9 @@ mod tests {
         assert_eq!(v.len(), 6);
         assert!((v[1] - 0.6).abs() < 1e-15 && v[5] == 1.0);
         let v = parse_list("mu", "0.125:8:log:7", Domain::Positive).unwrap();
-        for (x, e) in v.iter().zip([0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0]) {
-            assert!((x - e).abs() < 1e-13 * e, "{x} vs {e}");
-        }
+        assert_eq!(v, vec![0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0]);
+        let v = parse_list("alpha", "0.5:1:6", Domain::Restitution).unwrap();
+        assert_eq!(v, vec![0.5, 0.6, 0.7, 0.8, 0.9, 1.0]);
         assert_eq!(
             parse_list("mu", "3:3:1", Domain::Positive).unwrap(),
             vec![3.0]
@@ -575,6 +610,20 @@ mod tests {
         assert!(json[1]["chi_I"].is_null());
         let txt = t.render(OutputFormat::Table);
         assert!(txt.lines().count() == 4, "{txt}");
+    }
+
+    #[test]
+    fn constant_inputs_move_above_the_table() {
+        let mut t = Table::new(["d", "mu", "chi"]).with_inputs(2);
+        t.push(vec![3u32.into(), 0.5.into(), 0.9.into()]);
+        t.push(vec![3u32.into(), 2.0.into(), 1.1.into()]);
+        let txt = t.render(OutputFormat::Table);
+        assert!(txt.starts_with("with d = 3\n"), "{txt}");
+        assert!(
+            txt.lines().nth(1).unwrap().trim_start().starts_with("mu"),
+            "{txt}"
+        );
+        assert!(t.render(OutputFormat::Csv).starts_with("d,mu,chi"));
     }
 
     #[test]

@@ -3,6 +3,7 @@
 //! available yet return an error that the tables show as an empty cell.
 
 use granseg_core::{Dimension, Mechanics};
+use granseg_theory::shear;
 
 /// A theory value or the reason it could not be computed.
 pub type R<T = f64> = Result<T, String>;
@@ -68,16 +69,21 @@ pub struct Shear {
     pub zeta_star: f64,
 }
 
-/// Grad's Case II reduced thermal conductivity `lambda*` of the sheared gas.
+/// Grad's Case II reduced thermal conductivity `lambda*` of the sheared gas
+/// ([`granseg_theory::shear::thermal_conductivity`]).
 pub fn grad_thermal_conductivity(d: Dimension, alpha: f64) -> R {
-    let _ = (d, alpha);
-    missing("the Grad Case II thermal conductivity")
+    shear::thermal_conductivity(d, alpha).map_err(|e| e.to_string())
 }
 
-/// Steady simple shear flow of the gas (Grad).
+/// Steady simple shear flow of the gas (Grad; [`shear::SimpleShearState`]).
 pub fn shear(d: Dimension, alpha: f64) -> R<Shear> {
-    let _ = (d, alpha);
-    missing("the simple shear flow (Grad)")
+    let s = shear::SimpleShearState::new(d, alpha).map_err(|e| e.to_string())?;
+    Ok(Shear {
+        a_star: s.shear_rate,
+        p: [Some(s.p_xx), Some(s.p_yy), s.p_zz, Some(s.p_xy)],
+        eta_star: s.viscosity,
+        zeta_star: s.rates.zeta,
+    })
 }
 
 /// Reduced impurity cooling rate `zeta0*` at temperature ratio `chi`.
@@ -91,7 +97,7 @@ pub fn chi(m: &Mechanics, source: ChiSource) -> R {
     let _ = m;
     match source {
         ChiSource::I => missing("chi_I"),
-        ChiSource::II => missing("chi_II"),
+        ChiSource::II => shear::temperature_ratio(m).map_err(|e| e.to_string()),
         ChiSource::Hcs => missing("chi_HCS"),
     }
 }

@@ -8,9 +8,13 @@
 //!    heated gas) and Grad Case II (sheared gas with uniform heat flux);
 //!    default alpha in {0.5, 0.6, ..., 1}.
 
-use super::params::ImpurityFlags;
-use crate::cli::format::{Domain, OutputFormat, Table, parse_list};
+use super::params::{ImpurityFlags, mechanics_columns, mechanics_values};
+use crate::cli::format::{Domain, OutputFormat, Table, parse_dims, parse_list};
 use crate::input_error;
+use granseg_core::Mechanics;
+use granseg_theory::gas::cooling::ReferenceState;
+use granseg_theory::gas::transport::{CumulantCorrection, ns_transport};
+use granseg_theory::prediction::{Case, predict};
 
 /// Flags of `granseg theory paper` (all optional; the defaults are the paper's).
 #[derive(clap::Args, Debug, Clone)]
@@ -48,7 +52,7 @@ impl Default for PaperArgs {
     }
 }
 
-/// Build the two tables of the paper.
+/// Build the two tables of the paper from [`granseg_theory::prediction::predict`].
 pub fn tables(a: &PaperArgs) -> anyhow::Result<(Table, Table)> {
     let imp = ImpurityFlags {
         gas: super::params::GasFlags {
@@ -66,9 +70,138 @@ pub fn tables(a: &PaperArgs) -> anyhow::Result<(Table, Table)> {
         Domain::Restitution,
     )
     .map_err(input_error)?;
-    let _ = points;
-    let _ = alphas;
-    anyhow::bail!("granseg theory paper: the theory modules are not available yet")
+    let dims = parse_dims(&a.dim).map_err(input_error)?;
+
+    let mut cols = mechanics_columns();
+    cols.extend(
+        [
+            "case",
+            "chi",
+            "Lambda_first",
+            "Lambda_modified",
+            "Lambda_second",
+        ]
+        .map(String::from),
+    );
+    let mut t1 = Table::new(cols)
+        .with_title(
+            "Temperature ratio chi = T0/T and thermal diffusion factor Lambda (dilute gas; \
+             Lambda > 0: impurity to the cold wall)",
+        )
+        .with_inputs(6);
+    for case in [Case::I, Case::II] {
+        for m in &points {
+            let p = predict(m, case, 0.0).map_err(input_error)?;
+            for f in &p.failures {
+                if f.starts_with("chi_hcs") || f.starts_with("zeta0") {
+                    continue;
+                }
+                warn_once(f, m);
+            }
+            let mut row = mechanics_values(m);
+            row.push(case.to_string().into());
+            row.push(p.chi.into());
+            row.push(p.lambda.first.into());
+            row.push(p.lambda.modified.into());
+            row.push(p.lambda.second.into());
+            t1.push(row);
+        }
+    }
+    t1.note(
+        "case I: white-noise thermostat, chi = chi_I from chi zeta0 = mu zeta (NS); \
+         case II: sheared gas, chi = chi_II (Grad).",
+    );
+    t1.note(
+        "Lambda_<level>: NS tracer diffusion of the white-noise heated gas with the case's chi \
+         (standard first, modified first, second Sonine).",
+    );
+    let mut t2 = Table::new(
+        [
+            "d",
+            "alpha",
+            "lambda_star_I",
+            "lambda_star_I_maxwell",
+            "lambda_star_II",
+            "a_star",
+        ]
+        .map(String::from),
+    )
+    .with_title("Reduced thermal conductivity lambda* = lambda/lambda0 (dilute gas)")
+    .with_inputs(2);
+    for &d in &dims {
+        for &alpha in &alphas {
+            let m = Mechanics::new(d, alpha, alpha, 1.0, 1.0).map_err(input_error)?;
+            let p = predict(&m, Case::II, 0.0).map_err(input_error)?;
+            let maxwell = ns_transport(
+                m.d,
+                alpha,
+                ReferenceState::WhiteNoise,
+                CumulantCorrection::Maxwellian,
+            )
+            .map_err(input_error)?;
+            if p.lambda_star_grad.is_none() || p.shear.is_none() {
+                for f in &p.failures {
+                    warn_once(f, &m);
+                }
+            }
+            t2.push(vec![
+                d.into(),
+                alpha.into(),
+                p.lambda_star_ns.into(),
+                maxwell.lambda.into(),
+                p.lambda_star_grad.into(),
+                p.shear.map(|s| s.shear_rate).into(),
+            ]);
+        }
+    }
+    t2.note(
+        "lambda_star_I: NS, white-noise heated gas (Case I), first Sonine with a2 (maxwell: a2 = 0);",
+    );
+    t2.note(
+        "lambda_star_II: Grad's 13 moments, sheared gas with uniform heat flux (Case II); \
+         a_star: its reduced shear rate.",
+    );
+    super::quantities::flush_warnings();
+    Ok((t1, t2))
+}
+
+fn warn_once(failure: &str, m: &Mechanics) {
+    let at = format!(
+        "d = {}, alpha = {}, alpha0 = {}, mu = {}, omega = {}",
+        m.d, m.alpha, m.impurity.alpha0, m.impurity.mu, m.impurity.omega
+    );
+    super::quantities::warn("prediction", &failure, &at);
+}
+
+/// The aligned form of the first table: one sub-table per case.
+fn split_by_case(t: &Table) -> String {
+    let case_col = t.columns.iter().position(|c| c == "case").unwrap_or(5);
+    let mut out = String::new();
+    for (case, label) in [
+        (
+            "I",
+            "Case I: white-noise thermostat, chi = chi_I (chi zeta0 = mu zeta)",
+        ),
+        ("II", "Case II: sheared gas, chi = chi_II (Grad's method)"),
+    ] {
+        let mut sub = Table::new(t.columns.clone()).with_inputs(t.inputs);
+        sub.title = Some(match &t.title {
+            Some(title) if case == "I" => format!("{title}\n\n{label}"),
+            _ => label.to_string(),
+        });
+        sub.rows = t
+            .rows
+            .iter()
+            .filter(|r| r.get(case_col) == Some(&case.into()))
+            .cloned()
+            .collect();
+        if case == "II" {
+            sub.notes = t.notes.clone();
+        }
+        out.push_str(&sub.render(OutputFormat::Table));
+        out.push('\n');
+    }
+    out
 }
 
 /// Run `granseg theory paper`.
@@ -76,7 +209,7 @@ pub fn run(a: &PaperArgs, format: OutputFormat) -> anyhow::Result<()> {
     let (t1, t2) = tables(a)?;
     match format {
         OutputFormat::Table => {
-            print!("{}\n{}", t1.render(format), t2.render(format));
+            print!("{}{}", split_by_case(&t1), t2.render(format));
         }
         OutputFormat::Csv => {
             print!("{}\n{}", t1.render(format), t2.render(format));

@@ -91,8 +91,12 @@ fn gas_table(
     let points = flags.points().map_err(input_error)?;
     let mut cols = GasPoint::columns();
     cols.extend(extra_inputs.iter().map(|s| s.to_string()));
+    let n_inputs = cols.len();
     cols.extend(results.iter().map(|s| s.to_string()));
-    Ok((Table::new(cols).with_title(title), points))
+    Ok((
+        Table::new(cols).with_title(title).with_inputs(n_inputs),
+        points,
+    ))
 }
 
 /// `granseg theory zeta`.
@@ -330,12 +334,17 @@ pub fn shear(a: &GasOnlyFlags) -> anyhow::Result<Table> {
 fn mech_table(
     title: &str,
     flags: &ImpurityFlags,
+    n_extra_inputs: usize,
     extra: &[&str],
 ) -> anyhow::Result<(Table, Vec<Mechanics>)> {
     let points = flags.points().map_err(input_error)?;
     let mut cols = mechanics_columns();
+    let n_inputs = cols.len() + n_extra_inputs;
     cols.extend(extra.iter().map(|s| s.to_string()));
-    Ok((Table::new(cols).with_title(title), points))
+    Ok((
+        Table::new(cols).with_title(title).with_inputs(n_inputs),
+        points,
+    ))
 }
 
 /// `granseg theory zeta0`.
@@ -344,6 +353,7 @@ pub fn zeta0(a: &Zeta0Flags) -> anyhow::Result<Table> {
     let (mut t, points) = mech_table(
         "Reduced impurity cooling rate zeta0* = zeta0/nu",
         &a.imp,
+        1,
         &["chi", "zeta0_star"],
     )?;
     for m in &points {
@@ -361,7 +371,7 @@ pub fn zeta0(a: &Zeta0Flags) -> anyhow::Result<Table> {
 pub fn chi(a: &ChiFlags) -> anyhow::Result<Table> {
     let srcs = sources(a.case);
     let cols: Vec<&str> = srcs.iter().map(|&s| chi_column(s)).collect();
-    let (mut t, points) = mech_table("Temperature ratio chi = T0/T", &a.imp, &cols)?;
+    let (mut t, points) = mech_table("Temperature ratio chi = T0/T", &a.imp, 0, &cols)?;
     for m in &points {
         let mut row = mechanics_values(m);
         for &s in &srcs {
@@ -414,6 +424,7 @@ pub fn diffusion(a: &DiffusionFlags) -> anyhow::Result<Table> {
     let (mut t, points) = mech_table(
         "Reduced NS tracer diffusion coefficients (dilute, white-noise heated gas)",
         &a.imp,
+        1,
         &colrefs,
     )?;
     for m in &points {
@@ -454,6 +465,7 @@ pub fn lambda_factor(a: &DiffusionFlags) -> anyhow::Result<Table> {
     let (mut t, points) = mech_table(
         "Thermal diffusion factor Lambda (bulk, uniform pressure; > 0: impurity to the cold wall)",
         &a.imp,
+        1,
         &colrefs,
     )?;
     for m in &points {
@@ -507,9 +519,11 @@ pub fn marginal(a: &MarginalFlags) -> anyhow::Result<Table> {
         .map(|s| s.to_string())
         .collect();
     cols.extend(lv.iter().map(|l| format!("mu_{}", l.name())));
-    let mut t = Table::new(cols).with_title(format!(
-        "Marginal segregation curve Lambda = 0: mu(omega), searched in [{lo}, {hi}]"
-    ));
+    let mut t = Table::new(cols)
+        .with_title(format!(
+            "Marginal segregation curve Lambda = 0: mu(omega), searched in [{lo}, {hi}]"
+        ))
+        .with_inputs(5);
     for m in &points {
         for &s in &srcs {
             let mut row: Vec<Value> = vec![
