@@ -1,0 +1,81 @@
+//! The DSMC benchmark of issue 3: elastic Fourier flow, d = 3, `T+/T- = 2`,
+//! `h = 30` mean free paths at the mean density, 200 cells, `dt = 0.07` mean
+//! free times (SPARTA reaches about 7.5e5 collisions and 2e7 particle moves
+//! per CPU-second on this problem).
+
+use crate::config::DsmcConfig;
+use crate::{Dsmc, Result};
+use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// The benchmark configuration with `particles` gas particles.
+pub fn fourier_config(particles: u64) -> DsmcConfig {
+    let mut c = DsmcConfig::new(3, particles, 30.0);
+    c.system.temperature_ratio = 2.0;
+    c.numerics.cells = Some(200);
+    c.numerics.dt = Some(0.07);
+    c.sampling.sample_every = 10;
+    c
+}
+
+/// One benchmark measurement.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BenchResult {
+    /// Gas particles.
+    pub particles: u64,
+    /// Rayon threads.
+    pub threads: usize,
+    /// Timed steps.
+    pub steps: u64,
+    /// Wall-clock seconds of the timed steps.
+    pub seconds: f64,
+    /// Collisions per wall-clock second.
+    pub collisions_per_s: f64,
+    /// Particle moves per wall-clock second.
+    pub moves_per_s: f64,
+    /// Collisions per second per thread.
+    pub collisions_per_s_per_core: f64,
+    /// Accepted fraction of candidate pairs.
+    pub acceptance: f64,
+    /// Heap bytes per particle held by the engine.
+    pub bytes_per_particle: f64,
+}
+
+/// Run the benchmark: `warmup` steps untimed, then `steps` timed, in a rayon
+/// pool of `threads` threads.
+pub fn run(
+    particles: u64,
+    threads: usize,
+    warmup: u64,
+    steps: u64,
+    seed: u64,
+) -> Result<BenchResult> {
+    let cfg = fourier_config(particles);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| {
+            crate::DsmcError::invalid("threads", threads, format!("a usable thread count ({e})"))
+        })?;
+    let mut sim = Dsmc::new(&cfg, seed)?;
+    pool.install(|| sim.advance(warmup));
+    let t0 = sim.totals();
+    let start = Instant::now();
+    pool.install(|| sim.advance(steps));
+    let seconds = start.elapsed().as_secs_f64();
+    let t1 = sim.totals();
+    let coll = (t1.collisions - t0.collisions) as f64;
+    let moves = (t1.moves - t0.moves) as f64;
+    let cand = (t1.candidates - t0.candidates) as f64;
+    Ok(BenchResult {
+        particles,
+        threads,
+        steps,
+        seconds,
+        collisions_per_s: coll / seconds,
+        moves_per_s: moves / seconds,
+        collisions_per_s_per_core: coll / seconds / threads as f64,
+        acceptance: coll / cand.max(1.0),
+        bytes_per_particle: sim.bytes_per_particle(),
+    })
+}

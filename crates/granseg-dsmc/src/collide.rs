@@ -1,0 +1,302 @@
+//! Collisions in one cell: white-noise kicks (Case I), then gas-gas and
+//! impurity-gas collisions interleaved in time (one merged majorant Poisson
+//! process), see `docs/derivations/dsmc_collisions.md`.
+//!
+//! * Candidate pairs: rate `R = (1/2) N (N-1) w S g_max / dy` (gas-gas,
+//!   `S = beta_d sigma^{d-1}`) and `R_k = N_k N w S_k g0max_k / dy`
+//!   (impurity species `k`, `S_k = beta_d sigma_bar^{d-1}`). The number of
+//!   candidates in the step is Poisson with mean `(R + sum R_k) dt`; each is
+//!   of type `k` with probability `R_k/(R + sum R_k)`, which is exactly the
+//!   time-ordered merge of the independent Poisson processes. A candidate is
+//!   accepted with probability `|g|/g_max` and the contact direction `s` is
+//!   then drawn with density proportional to `|s.g|` (hard spheres).
+//! * Repeated collisions within a step are allowed: partners are chosen among
+//!   the current velocities. Impurities see the gas exactly as a gas particle
+//!   does (same instants), so an impurity identical to the gas is
+//!   statistically a gas particle.
+
+use granseg_core::collision::{collide_pair, collide_test_particle};
+use granseg_core::rng::Rng;
+use rand::{Rng as _, RngExt};
+use rand_distr::{Distribution, Poisson, StandardNormal};
+
+/// Uniform double in `[0, 1)` from 64 random bits.
+#[inline(always)]
+pub(crate) fn unit(r: u64) -> f64 {
+    (r >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Contact unit vector `s` for relative velocity `g` (`g2 = |g|^2 > 0`), with
+/// density proportional to `|s.g|` on the unit sphere (orientation irrelevant
+/// to the collision rule).
+///
+/// d = 3: draw `n` uniform on the sphere (Marsaglia 1972) and take
+/// `s = (g_hat - n)/|g_hat - n|`: the elastic image of `s` is uniform, which is
+/// the hard-sphere law. d = 2: `s = cos(t) g_hat + sin(t) g_hat_perp` with
+/// `sin t` uniform in `[-1, 1]`.
+#[inline(always)]
+pub(crate) fn contact_direction<const D: usize>(g: &[f64; D], g2: f64, rng: &mut Rng) -> [f64; D] {
+    let inv_g = 1.0 / g2.sqrt();
+    let mut s = [0.0; D];
+    if D == 3 {
+        loop {
+            let a = 2.0 * unit(rng.next_u64()) - 1.0;
+            let b = 2.0 * unit(rng.next_u64()) - 1.0;
+            let r2 = a * a + b * b;
+            if r2 >= 1.0 {
+                continue;
+            }
+            let f = 2.0 * (1.0 - r2).sqrt();
+            let n = [a * f, b * f, 1.0 - 2.0 * r2];
+            let mut norm2 = 0.0;
+            for k in 0..D {
+                s[k] = g[k] * inv_g - n[k];
+                norm2 += s[k] * s[k];
+            }
+            if norm2 < 1e-20 {
+                continue;
+            }
+            let inv = 1.0 / norm2.sqrt();
+            for sk in s.iter_mut() {
+                *sk *= inv;
+            }
+            return s;
+        }
+    } else {
+        let st = 2.0 * unit(rng.next_u64()) - 1.0;
+        let ct = (1.0 - st * st).max(0.0).sqrt();
+        let (gx, gy) = (g[0] * inv_g, g[1] * inv_g);
+        s[0] = ct * gx - st * gy;
+        s[1] = ct * gy + st * gx;
+        s
+    }
+}
+
+/// Mechanical parameters of an impurity species as the kernel needs them.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SpeciesKernel {
+    /// `mu = m0/m`.
+    pub mass: f64,
+    /// `alpha0`.
+    pub alpha0: f64,
+    /// `S_k = beta_d ((1+omega)/2)^{d-1}`.
+    pub cross: f64,
+}
+
+/// Per-cell inputs of the collision kernel that do not change in the step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CellParams {
+    pub dt: f64,
+    /// `w/dy`: real density per simulated particle in a cell.
+    pub w_over_dy: f64,
+    /// Gas-gas cross-section `S = beta_d`.
+    pub cross: f64,
+    pub alpha: f64,
+}
+
+/// Per-cell outputs of one step.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct CellOut {
+    pub collisions: u64,
+    pub candidates: u64,
+    pub violations: u64,
+    pub dissipated: f64,
+    pub injected: f64,
+}
+
+/// White-noise kicks `dv = a z` to the gas of a cell, `z ~ N(0,1)` per
+/// component, with the cell mean of the kicks removed and `a` scaled by
+/// `sqrt(N/(N-1))` so that each particle still gains `(d/2) m xi^2 dt`
+/// exactly on average and the cell momentum is conserved. Returns the energy
+/// injected.
+pub(crate) fn kick_gas<const D: usize>(v: &mut [[f64; D]], xi2_dt: f64, rng: &mut Rng) -> f64 {
+    let n = v.len();
+    if n < 2 || xi2_dt <= 0.0 {
+        return 0.0;
+    }
+    let a = (xi2_dt * n as f64 / (n as f64 - 1.0)).sqrt();
+    let mut e0 = 0.0;
+    let mut zs = [0.0; D];
+    for vi in v.iter_mut() {
+        for k in 0..D {
+            e0 += vi[k] * vi[k];
+            let z: f64 = rng.sample(StandardNormal);
+            zs[k] += z;
+            vi[k] += a * z;
+        }
+    }
+    let mut e1 = 0.0;
+    for vi in v.iter_mut() {
+        for k in 0..D {
+            vi[k] -= a * zs[k] / n as f64;
+            e1 += vi[k] * vi[k];
+        }
+    }
+    0.5 * (e1 - e0)
+}
+
+/// Independent white-noise kicks `dv = sqrt(xi^2 dt) z` to test particles of
+/// mass `m0`; returns the energy injected.
+pub(crate) fn kick_test<const D: usize>(
+    v: &mut [[f64; D]],
+    xi2_dt: f64,
+    mass: f64,
+    rng: &mut Rng,
+) -> f64 {
+    if xi2_dt <= 0.0 {
+        return 0.0;
+    }
+    let a = xi2_dt.sqrt();
+    let mut de = 0.0;
+    for vi in v.iter_mut() {
+        for vk in vi.iter_mut() {
+            let z: f64 = rng.sample(StandardNormal);
+            let old = *vk;
+            *vk += a * z;
+            de += *vk * *vk - old * old;
+        }
+    }
+    0.5 * mass * de
+}
+
+/// Two distinct uniform indices in `0..n` (`n >= 2`) from 64 random bits.
+#[inline(always)]
+fn pair(r: u64, n: usize) -> (usize, usize) {
+    let i = (((r >> 32) * n as u64) >> 32) as usize;
+    let mut j = (((r & 0xFFFF_FFFF) * (n as u64 - 1)) >> 32) as usize;
+    if j >= i {
+        j += 1;
+    }
+    (i, j)
+}
+
+/// Collisions of one cell over one step. `gas`: gas velocities of the cell;
+/// `imp[k]`: velocities of species `k` in the cell; `gmax`: gas-gas
+/// majorant of `|g|` (raised when exceeded, for the next steps); `gmax0[k]`
+/// the impurity-gas majorants. `out0[k]` receives the impurity collisions.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn collide_cell<const D: usize>(
+    p: &CellParams,
+    species: &[SpeciesKernel],
+    gas: &mut [[f64; D]],
+    imp: &mut [&mut [[f64; D]]],
+    gmax: &mut f64,
+    gmax0: &mut [f64],
+    out: &mut CellOut,
+    out0: &mut [CellOut],
+    rng: &mut Rng,
+) {
+    let n = gas.len();
+    if n == 0 {
+        return;
+    }
+    let nf = n as f64;
+    let rate_g = if n >= 2 {
+        0.5 * nf * (nf - 1.0) * p.w_over_dy * p.cross * *gmax
+    } else {
+        0.0
+    };
+    let mut total = rate_g;
+    let mut rates = Vec::with_capacity(species.len());
+    for (k, sp) in species.iter().enumerate() {
+        let r = imp[k].len() as f64 * nf * p.w_over_dy * sp.cross * gmax0[k];
+        rates.push(r);
+        total += r;
+    }
+    if total.is_nan() || total <= 0.0 {
+        return;
+    }
+    let mean = total * p.dt;
+    let ncand = if mean < 1e-300 {
+        0
+    } else {
+        match Poisson::new(mean) {
+            Ok(d) => {
+                let x: f64 = d.sample(rng);
+                x as u64
+            }
+            Err(_) => mean.round() as u64,
+        }
+    };
+    let g_max = *gmax;
+    let mut g_max_new = g_max;
+    let alpha = p.alpha;
+    let only_gas = species.is_empty();
+    // largest violating |g| per species (majorants are raised after the step)
+    let mut vmax0 = vec![0.0f64; species.len()];
+    for _ in 0..ncand {
+        let mut kind = usize::MAX;
+        if !only_gas {
+            let mut u = unit(rng.next_u64()) * total;
+            if u >= rate_g {
+                u -= rate_g;
+                kind = rates.len() - 1;
+                for (k, r) in rates.iter().enumerate() {
+                    if u < *r {
+                        kind = k;
+                        break;
+                    }
+                    u -= r;
+                }
+            }
+        }
+        if kind == usize::MAX {
+            out.candidates += 1;
+            let (i, j) = pair(rng.next_u64(), n);
+            let (vi, vj) = (gas[i], gas[j]);
+            let mut g = [0.0; D];
+            let mut g2 = 0.0;
+            for k in 0..D {
+                g[k] = vi[k] - vj[k];
+                g2 += g[k] * g[k];
+            }
+            let lim = unit(rng.next_u64()) * g_max;
+            if g2 > g_max * g_max {
+                out.violations += 1;
+                g_max_new = g_max_new.max(g2.sqrt());
+            } else if lim * lim >= g2 {
+                continue;
+            }
+            let s = contact_direction(&g, g2, rng);
+            let (mut a, mut b) = (vi, vj);
+            out.dissipated += collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &s);
+            gas[i] = a;
+            gas[j] = b;
+            out.collisions += 1;
+        } else {
+            let sp = &species[kind];
+            let o = &mut out0[kind];
+            o.candidates += 1;
+            let imps = &mut imp[kind];
+            let r = rng.next_u64();
+            let i = (((r >> 32) * imps.len() as u64) >> 32) as usize;
+            let j = (((r & 0xFFFF_FFFF) * n as u64) >> 32) as usize;
+            let (vi, vj) = (imps[i], gas[j]);
+            let mut g = [0.0; D];
+            let mut g2 = 0.0;
+            for k in 0..D {
+                g[k] = vi[k] - vj[k];
+                g2 += g[k] * g[k];
+            }
+            let gm = gmax0[kind];
+            let lim = unit(rng.next_u64()) * gm;
+            if g2 > gm * gm {
+                o.violations += 1;
+                vmax0[kind] = vmax0[kind].max(g2.sqrt());
+            } else if lim * lim >= g2 {
+                continue;
+            }
+            let s = contact_direction(&g, g2, rng);
+            let mut a = vi;
+            o.dissipated += collide_test_particle(&mut a, &vj, sp.mass, 1.0, sp.alpha0, &s);
+            imps[i] = a;
+            o.collisions += 1;
+        }
+    }
+    *gmax = g_max_new;
+    for (k, m) in vmax0.iter().enumerate() {
+        if *m > gmax0[k] {
+            gmax0[k] = *m;
+        }
+    }
+}

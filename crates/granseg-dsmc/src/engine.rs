@@ -1,0 +1,985 @@
+//! The DSMC engine for a slab, generic over the dimension `D` of velocities.
+//!
+//! One step of length `dt`:
+//! 1. free flight of every particle along y (walls handled, several hits per
+//!    step allowed), then counting sort by cell (gas and each impurity species);
+//! 2. in each cell, independently and in parallel over fixed cell blocks, with
+//!    the random stream `(seed, step, cell, 1)`: white-noise kicks (Case I),
+//!    then the interleaved gas-gas and impurity-gas collisions
+//!    ([`crate::collide`]), then (on sampling steps) the moments.
+//!
+//! Results depend on the seed, the config and the step count only, never on
+//! the number of threads.
+
+use crate::collide::{CellOut, CellParams, SpeciesKernel, collide_cell, kick_gas, kick_test};
+use crate::config::{Derived, DriveKind, DsmcConfig, WallKind, XiSource};
+use crate::error::{DsmcError, Result};
+use crate::particles::{Grid, Particles, Wall, split_at_bounds};
+use crate::sums::{
+    self, FieldScale, Sums, add_gas_moments, add_imp_moments, gas_stride, imp_stride, rate_stride,
+};
+use crate::units;
+use granseg_analysis::profile::{BlockProfile, ProfileSeries, field};
+use granseg_core::rng::stream;
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Cumulative counters of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Totals {
+    /// Gas-gas collisions.
+    pub collisions: u64,
+    /// Gas-gas candidate pairs.
+    pub candidates: u64,
+    /// Gas-gas candidates whose `|g|` exceeded the majorant (accepted, majorant raised).
+    pub violations: u64,
+    /// Impurity-gas collisions (all species).
+    pub impurity_collisions: u64,
+    /// Impurity-gas candidates whose `|g|` exceeded the majorant.
+    pub impurity_violations: u64,
+    /// Particle moves (gas and impurities).
+    pub moves: u64,
+    /// Wall hits (gas and impurities).
+    pub wall_hits: u64,
+}
+
+/// One record of the internal monitor (every `numerics.monitor_interval`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MonitorRecord {
+    /// Time at the end of the interval (reduced units).
+    pub time: f64,
+    /// Mean kinetic energy per gas particle over the interval, `<|v|^2>/2`.
+    pub energy: f64,
+    /// Upper wall speed `U+` during the interval.
+    pub wall_speed: f64,
+    /// Case II: bulk viscous heating over bulk dissipation, `-P_xy dU_x/dy / D` (NaN-free: 0 if undefined).
+    pub heating_ratio: f64,
+}
+
+/// Result of the steady-state test.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SteadyState {
+    /// Steady (or the maximum transient is exhausted).
+    pub steady: bool,
+    /// Relative change of the mean energy between the last two triples of monitor intervals.
+    pub energy_change: f64,
+    /// Case II: relative change of the wall speed over the last three intervals (0 otherwise).
+    pub wall_speed_change: f64,
+    /// Time elapsed in mean free times.
+    pub time_mft: f64,
+    /// Whether the maximum transient time was reached.
+    pub timed_out: bool,
+}
+
+/// Positions and velocities of one particle set (velocities flattened, `D` per particle).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct ParticleState {
+    /// Positions along y, sorted by cell.
+    pub y: Vec<f64>,
+    /// Velocities, `D` components per particle.
+    pub v: Vec<f64>,
+}
+
+/// Everything needed to continue a run bit-identically (random streams are
+/// derived from `(seed, step, cell)`, so no generator state is stored).
+/// Serialise it with any serde format that round-trips `f64` exactly (this
+/// crate enables `serde_json/float_roundtrip`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DsmcState {
+    /// The configuration.
+    pub config: DsmcConfig,
+    /// Master seed.
+    pub seed: u64,
+    /// Steps done.
+    pub step: u64,
+    /// The gas.
+    pub gas: ParticleState,
+    /// Impurity species.
+    pub impurities: Vec<ParticleState>,
+    /// Wall speeds `[U-, U+]`.
+    pub wall_speeds: [f64; 2],
+    /// Gas-gas majorants per cell.
+    pub gmax: Vec<f64>,
+    /// Impurity-gas majorants, `cells x species`.
+    pub gmax0: Vec<f64>,
+    /// Running averages per cell: gas count, dissipated energy per step, thermal energy.
+    pub ema: [Vec<f64>; 3],
+    /// Monitor accumulators.
+    pub monitor: Sums,
+    /// Sampling accumulators.
+    pub sampler: Sums,
+    /// Sampling on.
+    pub sampling: bool,
+    /// Case II wall speeds frozen.
+    pub frozen: bool,
+    /// Monitor history.
+    pub history: Vec<MonitorRecord>,
+    /// Counters.
+    pub totals: Totals,
+}
+
+/// The DSMC engine with `D`-component velocities (`D = 2` disks, `D = 3` spheres).
+#[derive(Debug, Clone)]
+pub struct Engine<const D: usize> {
+    cfg: DsmcConfig,
+    dv: Derived,
+    seed: u64,
+    grid: Grid,
+    gas: Particles<D>,
+    imp: Vec<Particles<D>>,
+    species: Vec<SpeciesKernel>,
+    masses: Vec<f64>,
+    walls: [Wall; 2],
+    step: u64,
+    gmax: Vec<f64>,
+    gmax0: Vec<f64>,
+    ema_n: Vec<f64>,
+    ema_diss: Vec<f64>,
+    ema_e: Vec<f64>,
+    monitor: Sums,
+    sampler: Sums,
+    sampling: bool,
+    frozen: bool,
+    history: Vec<MonitorRecord>,
+    totals: Totals,
+    monitor_steps: u64,
+}
+
+const PURPOSE_CELL: u64 = 1;
+const PURPOSE_INIT: u64 = 7;
+
+struct BlockSlices<'a, const D: usize> {
+    b: usize,
+    gas: &'a mut [[f64; D]],
+    imp: Vec<&'a mut [[f64; D]]>,
+    gmax: &'a mut [f64],
+    gmax0: &'a mut [f64],
+    ema_n: &'a mut [f64],
+    ema_diss: &'a mut [f64],
+    ema_e: &'a mut [f64],
+    mon_gas: &'a mut [f64],
+    mon_imp: &'a mut [f64],
+    mon_rates: &'a mut [f64],
+    smp_gas: &'a mut [f64],
+    smp_imp: &'a mut [f64],
+    smp_rates: &'a mut [f64],
+}
+
+#[derive(Default, Clone, Copy)]
+struct BlockTotals {
+    gas: CellOut,
+    imp: CellOut,
+}
+
+impl<const D: usize> Engine<D> {
+    /// A new run from a validated config and a master seed; initial state:
+    /// uniform density, Maxwellian velocities at the temperature interpolated
+    /// linearly between the walls, flow velocity linear between the wall speeds.
+    pub fn new(cfg: &DsmcConfig, seed: u64) -> Result<Self> {
+        let dv = cfg.validate()?;
+        if dv.d != D {
+            return Err(DsmcError::invalid(
+                "system.d",
+                dv.d,
+                format!("{D} for this engine"),
+            ));
+        }
+        let grid = Grid::new(dv.cells, dv.h, dv.cell_blocks);
+        let t_lo = 1.0;
+        let t_hi = dv.t_upper;
+        let therm =
+            cfg.walls.lower.kind == WallKind::Thermal && cfg.walls.upper.kind == WallKind::Thermal;
+        let u_case2 = if cfg.drive.kind == DriveKind::CaseIi {
+            if cfg.system.alpha >= 1.0 {
+                0.0
+            } else {
+                cfg.drive
+                    .initial_wall_speed
+                    .unwrap_or_else(|| initial_wall_speed(&dv, cfg.system.alpha))
+            }
+        } else {
+            0.0
+        };
+        let walls = [
+            Wall {
+                kind: cfg.walls.lower.kind,
+                temperature: t_lo,
+                velocity: if cfg.drive.kind == DriveKind::CaseIi {
+                    -u_case2
+                } else {
+                    cfg.walls.lower.velocity.unwrap_or(0.0)
+                },
+            },
+            Wall {
+                kind: cfg.walls.upper.kind,
+                temperature: t_hi,
+                velocity: if cfg.drive.kind == DriveKind::CaseIi {
+                    u_case2
+                } else {
+                    cfg.walls.upper.velocity.unwrap_or(0.0)
+                },
+            },
+        ];
+        let t_of = |y: f64| {
+            let x = (y + 0.5 * dv.h) / dv.h;
+            if therm {
+                t_lo + (t_hi - t_lo) * x
+            } else {
+                0.5 * (t_lo + t_hi)
+            }
+        };
+        let u_of = |y: f64| {
+            let x = (y + 0.5 * dv.h) / dv.h;
+            walls[0].velocity + (walls[1].velocity - walls[0].velocity) * x
+        };
+        let make = |set: u64, n: usize, mass: f64| {
+            let mut rng = stream(seed, u64::MAX, set, PURPOSE_INIT);
+            let mut y = Vec::with_capacity(n);
+            let mut v = Vec::with_capacity(n);
+            for _ in 0..n {
+                let yi = dv.h * (rng.random::<f64>() - 0.5);
+                let s = (t_of(yi) / mass).sqrt();
+                let mut vi = [0.0; D];
+                for vk in vi.iter_mut() {
+                    let z: f64 = rng.sample(StandardNormal);
+                    *vk = s * z;
+                }
+                vi[0] += u_of(yi);
+                y.push(yi);
+                v.push(vi);
+            }
+            Particles::new(y, v, mass, &grid)
+        };
+        let gas = make(0, dv.n_gas, 1.0);
+        let mut imp = Vec::new();
+        let mut species = Vec::new();
+        let mut masses = Vec::new();
+        for (k, s) in cfg.impurities.iter().enumerate() {
+            imp.push(make(1 + k as u64, s.particles as usize, s.mu));
+            species.push(SpeciesKernel {
+                mass: s.mu,
+                alpha0: s.alpha0,
+                cross: units::cross_section(D, 0.5 * (1.0 + s.omega)),
+            });
+            masses.push(s.mu);
+        }
+        let ns = species.len();
+        let t_max = t_lo.max(t_hi);
+        let gmax = vec![3.0 * (2.0 * t_max).sqrt(); dv.cells];
+        let mut gmax0 = vec![0.0; dv.cells * ns];
+        for c in 0..dv.cells {
+            for (k, sp) in species.iter().enumerate() {
+                gmax0[c * ns + k] = 3.0 * (2.0 * t_max * 0.5 * (1.0 + 1.0 / sp.mass)).sqrt();
+            }
+        }
+        let mut ema_n = vec![0.0; dv.cells];
+        let mut ema_e = vec![0.0; dv.cells];
+        for c in 0..dv.cells {
+            let v = &gas.v[gas.off[c]..gas.off[c + 1]];
+            ema_n[c] = v.len() as f64;
+            ema_e[c] = thermal_energy(v);
+        }
+        let mft = dv.mean_free_time;
+        let monitor_steps =
+            ((cfg.numerics.monitor_interval.unwrap_or(5.0) * mft / dv.dt).round() as u64).max(1);
+        Ok(Engine {
+            cfg: cfg.clone(),
+            dv,
+            seed,
+            grid,
+            gas,
+            imp,
+            species,
+            masses,
+            walls,
+            step: 0,
+            gmax,
+            gmax0,
+            ema_n,
+            ema_diss: vec![0.0; dv.cells],
+            ema_e,
+            monitor: Sums::new(D, dv.cells, ns),
+            sampler: Sums::new(D, dv.cells, ns),
+            sampling: false,
+            frozen: cfg.drive.kind != DriveKind::CaseIi || cfg.system.alpha >= 1.0,
+            history: Vec::new(),
+            totals: Totals::default(),
+            monitor_steps,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DsmcConfig {
+        &self.cfg
+    }
+    /// Derived quantities (density, `h`, mean free path and time, `dt`, cells, weight).
+    pub fn derived(&self) -> &Derived {
+        &self.dv
+    }
+    /// Steps done.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+    /// Simulated time `step * dt` (reduced units).
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dv.dt
+    }
+    /// Time step (reduced units).
+    pub fn dt(&self) -> f64 {
+        self.dv.dt
+    }
+    /// Steps per mean free time (rounded up).
+    pub fn steps_per_mean_free_time(&self) -> u64 {
+        (self.dv.mean_free_time / self.dv.dt).ceil() as u64
+    }
+    /// Counters.
+    pub fn totals(&self) -> Totals {
+        self.totals
+    }
+    /// Wall speeds `[U-, U+]` (Case II: the current feedback values).
+    pub fn wall_speeds(&self) -> [f64; 2] {
+        [self.walls[0].velocity, self.walls[1].velocity]
+    }
+    /// Monitor history (energy, wall speed, heating ratio per interval).
+    pub fn monitor_history(&self) -> &[MonitorRecord] {
+        &self.history
+    }
+    /// Gas positions and velocities (sorted by cell).
+    pub fn gas(&self) -> (&[f64], &[[f64; D]]) {
+        (&self.gas.y, &self.gas.v)
+    }
+    /// Positions and velocities of impurity species `k`.
+    pub fn impurity(&self, k: usize) -> Option<(&[f64], &[[f64; D]])> {
+        self.imp.get(k).map(|p| (&p.y[..], &p.v[..]))
+    }
+    /// Heap bytes held by particle arrays and per-cell state, per particle (gas + impurities).
+    pub fn bytes_per_particle(&self) -> f64 {
+        let mut b = self.gas.bytes();
+        for p in &self.imp {
+            b += p.bytes();
+        }
+        b += 8 * (self.gmax.len() + self.gmax0.len() + 3 * self.ema_n.len());
+        b += 8 * (self.monitor.gas.len() + self.monitor.imp.len() + self.monitor.rates.len()) * 2;
+        let n = self.gas.len() + self.imp.iter().map(|p| p.len()).sum::<usize>();
+        b as f64 / n as f64
+    }
+
+    /// Advance `n` steps.
+    pub fn advance(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    /// One time step (free flight, sort, kicks and collisions, sampling, monitor).
+    pub fn step(&mut self) {
+        let dt = self.dv.dt;
+        let step = self.step;
+        let hits = self
+            .gas
+            .stream_and_sort(&self.grid, dt, &self.walls, self.seed, step, 0);
+        self.totals.wall_hits += hits;
+        self.totals.moves += self.gas.len() as u64;
+        for (k, p) in self.imp.iter_mut().enumerate() {
+            self.totals.wall_hits +=
+                p.stream_and_sort(&self.grid, dt, &self.walls, self.seed, step, 1 + k as u64);
+            self.totals.moves += p.len() as u64;
+        }
+        let sample_now = step.is_multiple_of(self.cfg.sampling.sample_every);
+        let bt = self.collide_all(sample_now);
+        self.totals.collisions += bt.gas.collisions;
+        self.totals.candidates += bt.gas.candidates;
+        self.totals.violations += bt.gas.violations;
+        self.totals.impurity_collisions += bt.imp.collisions;
+        self.totals.impurity_violations += bt.imp.violations;
+        self.monitor.steps += 1;
+        if sample_now {
+            self.monitor.samples += 1;
+        }
+        if self.sampling {
+            self.sampler.steps += 1;
+            if sample_now {
+                self.sampler.samples += 1;
+            }
+        }
+        self.step += 1;
+        if self.monitor.steps >= self.monitor_steps {
+            self.process_monitor();
+        }
+    }
+
+    fn collide_all(&mut self, sample_now: bool) -> BlockTotals {
+        let ns = self.species.len();
+        let nb = self.grid.blocks();
+        let gs = gas_stride(D);
+        let is = imp_stride(D);
+        let rs = rate_stride(ns);
+        let cb: Vec<usize> = self.grid.block_start.clone();
+        let scaled = |m: usize| cb.iter().map(|&c| c * m).collect::<Vec<usize>>();
+        let gas_bounds = self.gas.block_bounds(&self.grid);
+        let gas_off = self.gas.off.clone();
+        let imp_bounds: Vec<Vec<usize>> = self
+            .imp
+            .iter()
+            .map(|p| p.block_bounds(&self.grid))
+            .collect();
+        let imp_off: Vec<Vec<usize>> = self.imp.iter().map(|p| p.off.clone()).collect();
+        let mut gas_ch = split_at_bounds(&mut self.gas.v, &gas_bounds).into_iter();
+        let mut imp_ch: Vec<std::vec::IntoIter<&mut [[f64; D]]>> = self
+            .imp
+            .iter_mut()
+            .zip(&imp_bounds)
+            .map(|(p, b)| split_at_bounds(&mut p.v, b).into_iter())
+            .collect();
+        let mut gmax = split_at_bounds(&mut self.gmax, &cb).into_iter();
+        let mut gmax0 = split_at_bounds(&mut self.gmax0, &scaled(ns)).into_iter();
+        let mut ema_n = split_at_bounds(&mut self.ema_n, &cb).into_iter();
+        let mut ema_diss = split_at_bounds(&mut self.ema_diss, &cb).into_iter();
+        let mut ema_e = split_at_bounds(&mut self.ema_e, &cb).into_iter();
+        let mut mon_gas = split_at_bounds(&mut self.monitor.gas, &scaled(gs)).into_iter();
+        let mut mon_imp = split_at_bounds(&mut self.monitor.imp, &scaled(ns * is)).into_iter();
+        let mut mon_rates = split_at_bounds(&mut self.monitor.rates, &scaled(rs)).into_iter();
+        let mut smp_gas = split_at_bounds(&mut self.sampler.gas, &scaled(gs)).into_iter();
+        let mut smp_imp = split_at_bounds(&mut self.sampler.imp, &scaled(ns * is)).into_iter();
+        let mut smp_rates = split_at_bounds(&mut self.sampler.rates, &scaled(rs)).into_iter();
+        let mut work = Vec::with_capacity(nb);
+        for b in 0..nb {
+            work.push(BlockSlices {
+                b,
+                gas: gas_ch.next().unwrap_or_default(),
+                imp: imp_ch
+                    .iter_mut()
+                    .map(|it| it.next().unwrap_or_default())
+                    .collect(),
+                gmax: gmax.next().unwrap_or_default(),
+                gmax0: gmax0.next().unwrap_or_default(),
+                ema_n: ema_n.next().unwrap_or_default(),
+                ema_diss: ema_diss.next().unwrap_or_default(),
+                ema_e: ema_e.next().unwrap_or_default(),
+                mon_gas: mon_gas.next().unwrap_or_default(),
+                mon_imp: mon_imp.next().unwrap_or_default(),
+                mon_rates: mon_rates.next().unwrap_or_default(),
+                smp_gas: smp_gas.next().unwrap_or_default(),
+                smp_imp: smp_imp.next().unwrap_or_default(),
+                smp_rates: smp_rates.next().unwrap_or_default(),
+            });
+        }
+        let ctx = StepCtx {
+            seed: self.seed,
+            step: self.step,
+            d: D,
+            params: CellParams {
+                dt: self.dv.dt,
+                w_over_dy: self.dv.weight / self.dv.dy,
+                cross: units::cross_section(D, 1.0),
+                alpha: self.cfg.system.alpha,
+            },
+            case_i: self.cfg.drive.kind == DriveKind::CaseI,
+            xi: self.cfg.drive.xi,
+            zeta_star: self
+                .cfg
+                .drive
+                .zeta_star
+                .unwrap_or_else(|| units::maxwellian_zeta_star(D, self.cfg.system.alpha)),
+            eps: (self.dv.dt / (self.cfg.drive.relax_time * self.dv.mean_free_time)).min(1.0),
+            sample_now,
+            sampling: self.sampling,
+        };
+        let species = &self.species;
+        let block_start = &self.grid.block_start;
+        let results: Vec<BlockTotals> = work
+            .into_par_iter()
+            .map(|w| {
+                process_block(
+                    &ctx,
+                    species,
+                    block_start,
+                    &gas_bounds,
+                    &gas_off,
+                    &imp_bounds,
+                    &imp_off,
+                    w,
+                )
+            })
+            .collect();
+        let mut t = BlockTotals::default();
+        for r in results {
+            t.gas.collisions += r.gas.collisions;
+            t.gas.candidates += r.gas.candidates;
+            t.gas.violations += r.gas.violations;
+            t.imp.collisions += r.imp.collisions;
+            t.imp.violations += r.imp.violations;
+        }
+        t
+    }
+
+    fn scale(&self) -> FieldScale {
+        FieldScale {
+            d: D,
+            cells: self.dv.cells,
+            dy: self.dv.dy,
+            weight: self.dv.weight,
+            dt: self.dv.dt,
+        }
+    }
+
+    fn process_monitor(&mut self) {
+        let prof = sums::to_block(&self.monitor, &self.scale(), &self.masses);
+        let gs = gas_stride(D);
+        let (mut e, mut cnt) = (0.0, 0.0);
+        for c in 0..self.dv.cells {
+            let g = &self.monitor.gas[c * gs..(c + 1) * gs];
+            cnt += g[0];
+            e += 0.5 * (0..D).map(|k| g[1 + D + k]).sum::<f64>();
+        }
+        let energy = if cnt > 0.0 { e / cnt } else { 0.0 };
+        let mut ratio = 0.0;
+        if self.cfg.drive.kind == DriveKind::CaseIi {
+            ratio = bulk_heating_ratio(&prof, &self.ys(), self.dv.h, self.cfg.drive.bulk_fraction);
+            if !self.frozen {
+                let u = self.walls[1].velocity;
+                let g = self.cfg.drive.feedback_gain;
+                let factor = if ratio.is_finite() && ratio > 0.0 {
+                    ratio.powf(-0.5 * g).clamp(0.7, 1.4)
+                } else {
+                    1.4
+                };
+                let un = if u > 0.0 {
+                    u * factor
+                } else {
+                    initial_wall_speed(&self.dv, self.cfg.system.alpha)
+                };
+                self.walls[1].velocity = un;
+                self.walls[0].velocity = -un;
+            }
+        }
+        self.history.push(MonitorRecord {
+            time: self.time(),
+            energy,
+            wall_speed: self.walls[1].velocity,
+            heating_ratio: if ratio.is_finite() { ratio } else { 0.0 },
+        });
+        self.monitor.clear();
+    }
+
+    fn ys(&self) -> Vec<f64> {
+        (0..self.dv.cells)
+            .map(|c| -0.5 * self.dv.h + (c as f64 + 0.5) * self.dv.dy)
+            .collect()
+    }
+
+    /// Steady-state test on the monitor history: the mean energy of the last
+    /// three intervals differs from that of the three before by less than
+    /// `sampling.steady_tol` (relative), Case II wall speeds changed by less
+    /// than that over the last three intervals, and the minimum transient has
+    /// passed. `timed_out` (and `steady`) once `sampling.transient_max` is reached.
+    pub fn steady_state(&self) -> SteadyState {
+        let tmft = self.time() / self.dv.mean_free_time;
+        let tol = self.cfg.sampling.steady_tol;
+        let tmin = self
+            .cfg
+            .sampling
+            .transient_min
+            .unwrap_or_else(|| default_transient(&self.dv));
+        let h = &self.history;
+        let (mut de, mut du) = (f64::INFINITY, 0.0);
+        if h.len() >= 6 {
+            let m = h.len();
+            let a: f64 = h[m - 3..].iter().map(|r| r.energy).sum::<f64>() / 3.0;
+            let b: f64 = h[m - 6..m - 3].iter().map(|r| r.energy).sum::<f64>() / 3.0;
+            de = ((a - b) / a).abs();
+            if self.cfg.drive.kind == DriveKind::CaseIi && self.cfg.system.alpha < 1.0 {
+                let u1 = h[m - 1].wall_speed;
+                let u0 = h[m - 4].wall_speed;
+                du = ((u1 - u0) / u1).abs();
+            }
+        }
+        let timed_out = tmft >= self.cfg.sampling.transient_max;
+        SteadyState {
+            steady: timed_out || (tmft >= tmin && de < tol && du < tol),
+            energy_change: de,
+            wall_speed_change: du,
+            time_mft: tmft,
+            timed_out,
+        }
+    }
+
+    /// Advance in monitor intervals until [`Self::steady_state`] says steady.
+    pub fn equilibrate(&mut self) -> SteadyState {
+        loop {
+            let st = self.steady_state();
+            if st.steady {
+                return st;
+            }
+            let left = self.monitor_steps - self.monitor.steps;
+            self.advance(left.max(1));
+        }
+    }
+
+    /// Start sampling: freeze the Case II wall speeds and reset the block accumulators.
+    pub fn start_sampling(&mut self) {
+        self.sampling = true;
+        self.frozen = true;
+        self.sampler.clear();
+    }
+
+    /// Stop accumulating (the current block is kept until taken).
+    pub fn stop_sampling(&mut self) {
+        self.sampling = false;
+    }
+
+    /// Whether sampling is on.
+    pub fn is_sampling(&self) -> bool {
+        self.sampling
+    }
+
+    /// Steps accumulated in the current block.
+    pub fn block_steps(&self) -> u64 {
+        self.sampler.steps
+    }
+
+    /// Steps per sampling block (`sampling.block_time`).
+    pub fn steps_per_block(&self) -> u64 {
+        ((self.cfg.sampling.block_time * self.dv.mean_free_time / self.dv.dt).round() as u64).max(1)
+    }
+
+    /// Close the current block: time averages of all fields per cell since the
+    /// last call (or [`Self::start_sampling`]); resets the accumulators.
+    pub fn take_block(&mut self) -> BlockProfile {
+        let b = sums::to_block(&self.sampler, &self.scale(), &self.masses);
+        self.sampler.clear();
+        b
+    }
+
+    /// Advance one full block (`sampling.block_time`) and return it (starts sampling if off).
+    pub fn sample_block(&mut self) -> BlockProfile {
+        if !self.sampling {
+            self.start_sampling();
+        }
+        let left = self.steps_per_block().saturating_sub(self.sampler.steps);
+        self.advance(left);
+        self.take_block()
+    }
+
+    /// An empty profile series with this run's cell centres and `h`.
+    pub fn empty_series(&self) -> ProfileSeries {
+        ProfileSeries {
+            y: self.ys(),
+            h: self.dv.h,
+            blocks: Vec::new(),
+        }
+    }
+
+    /// Equilibrate, then sample `sampling.blocks` blocks.
+    pub fn run(&mut self) -> ProfileSeries {
+        self.equilibrate();
+        let mut s = self.empty_series();
+        self.start_sampling();
+        for _ in 0..self.cfg.sampling.blocks {
+            s.blocks.push(self.sample_block());
+        }
+        s
+    }
+
+    /// The complete state for a checkpoint.
+    pub fn state(&self) -> DsmcState {
+        let ps = |p: &Particles<D>| ParticleState {
+            y: p.y.clone(),
+            v: p.v.iter().flat_map(|v| v.iter().copied()).collect(),
+        };
+        DsmcState {
+            config: self.cfg.clone(),
+            seed: self.seed,
+            step: self.step,
+            gas: ps(&self.gas),
+            impurities: self.imp.iter().map(ps).collect(),
+            wall_speeds: self.wall_speeds(),
+            gmax: self.gmax.clone(),
+            gmax0: self.gmax0.clone(),
+            ema: [
+                self.ema_n.clone(),
+                self.ema_diss.clone(),
+                self.ema_e.clone(),
+            ],
+            monitor: self.monitor.clone(),
+            sampler: self.sampler.clone(),
+            sampling: self.sampling,
+            frozen: self.frozen,
+            history: self.history.clone(),
+            totals: self.totals,
+        }
+    }
+
+    /// Restore from a checkpointed state (continues bit-identically).
+    pub fn from_state(st: DsmcState) -> Result<Self> {
+        let mut e = Engine::<D>::new(&st.config, st.seed)?;
+        let load =
+            |p: &ParticleState, mass: f64, grid: &Grid, what: &str| -> Result<Particles<D>> {
+                if p.v.len() != p.y.len() * D {
+                    return Err(DsmcError::State(format!(
+                        "{what}: {} positions but {} velocity components",
+                        p.y.len(),
+                        p.v.len()
+                    )));
+                }
+                let v: Vec<[f64; D]> =
+                    p.v.chunks(D)
+                        .map(|c| std::array::from_fn(|k| c[k]))
+                        .collect();
+                let mut ps = Particles::new(p.y.clone(), v, mass, grid);
+                // keep the stored (sorted) order exactly
+                ps.y = p.y.clone();
+                ps.v =
+                    p.v.chunks(D)
+                        .map(|c| std::array::from_fn(|k| c[k]))
+                        .collect();
+                Ok(ps)
+            };
+        if st.gas.y.len() != e.gas.len() || st.impurities.len() != e.imp.len() {
+            return Err(DsmcError::State(
+                "particle counts differ from the config".into(),
+            ));
+        }
+        e.gas = load(&st.gas, 1.0, &e.grid, "gas")?;
+        for (k, p) in st.impurities.iter().enumerate() {
+            e.imp[k] = load(p, e.masses[k], &e.grid, "impurity")?;
+        }
+        let check = |n: usize, m: usize, what: &str| {
+            if n == m {
+                Ok(())
+            } else {
+                Err(DsmcError::State(format!(
+                    "{what}: length {n}, expected {m}"
+                )))
+            }
+        };
+        check(st.gmax.len(), e.gmax.len(), "gmax")?;
+        check(st.gmax0.len(), e.gmax0.len(), "gmax0")?;
+        for a in &st.ema {
+            check(a.len(), e.ema_n.len(), "ema")?;
+        }
+        check(st.monitor.gas.len(), e.monitor.gas.len(), "monitor")?;
+        check(st.sampler.gas.len(), e.sampler.gas.len(), "sampler")?;
+        e.step = st.step;
+        e.walls[0].velocity = st.wall_speeds[0];
+        e.walls[1].velocity = st.wall_speeds[1];
+        e.gmax = st.gmax;
+        e.gmax0 = st.gmax0;
+        let [a, b, c] = st.ema;
+        e.ema_n = a;
+        e.ema_diss = b;
+        e.ema_e = c;
+        e.monitor = st.monitor;
+        e.sampler = st.sampler;
+        e.sampling = st.sampling;
+        e.frozen = st.frozen;
+        e.history = st.history;
+        e.totals = st.totals;
+        Ok(e)
+    }
+}
+
+struct StepCtx {
+    seed: u64,
+    step: u64,
+    d: usize,
+    params: CellParams,
+    case_i: bool,
+    xi: XiSource,
+    zeta_star: f64,
+    eps: f64,
+    sample_now: bool,
+    sampling: bool,
+}
+
+fn thermal_energy<const D: usize>(v: &[[f64; D]]) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let mut s = [0.0; D];
+    let mut s2 = 0.0;
+    for vi in v {
+        for k in 0..D {
+            s[k] += vi[k];
+            s2 += vi[k] * vi[k];
+        }
+    }
+    let n = v.len() as f64;
+    0.5 * (s2 - s.iter().map(|x| x * x).sum::<f64>() / n)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn process_block<const D: usize>(
+    ctx: &StepCtx,
+    species: &[SpeciesKernel],
+    block_start: &[usize],
+    gas_bounds: &[usize],
+    gas_off: &[usize],
+    imp_bounds: &[Vec<usize>],
+    imp_off: &[Vec<usize>],
+    mut w: BlockSlices<'_, D>,
+) -> BlockTotals {
+    let ns = species.len();
+    let gs = gas_stride(D);
+    let is = imp_stride(D);
+    let rs = rate_stride(ns);
+    let (c0, c1) = (block_start[w.b], block_start[w.b + 1]);
+    let gbase = gas_bounds[w.b];
+    let mut tot = BlockTotals::default();
+    let mut out0 = vec![CellOut::default(); ns];
+    let mut inj0 = vec![0.0; ns];
+    let mut gtmp = vec![0.0; gs];
+    let mut itmp = vec![0.0; is];
+    for c in c0..c1 {
+        let lc = c - c0;
+        let gas = &mut w.gas[gas_off[c] - gbase..gas_off[c + 1] - gbase];
+        let mut imps: Vec<&mut [[f64; D]]> = w
+            .imp
+            .iter_mut()
+            .enumerate()
+            .map(|(k, ch)| {
+                let base = imp_bounds[k][w.b];
+                &mut ch[imp_off[k][c] - base..imp_off[k][c + 1] - base]
+            })
+            .collect();
+        let mut rng = stream(ctx.seed, ctx.step, c as u64, PURPOSE_CELL);
+        let mut out = CellOut::default();
+        out0.iter_mut().for_each(|o| *o = CellOut::default());
+        inj0.iter_mut().for_each(|x| *x = 0.0);
+        if ctx.case_i {
+            let en = w.ema_n[lc];
+            let xi2 = if en > 0.0 {
+                match ctx.xi {
+                    XiSource::Measured => {
+                        2.0 * w.ema_diss[lc] / (ctx.d as f64 * en * ctx.params.dt)
+                    }
+                    XiSource::Theory => {
+                        let n = en * ctx.params.w_over_dy;
+                        let t = 2.0 * w.ema_e[lc] / (ctx.d as f64 * en);
+                        t * ctx.zeta_star * units::nu(ctx.d, n, t)
+                    }
+                }
+            } else {
+                0.0
+            };
+            let x = xi2.max(0.0) * ctx.params.dt;
+            out.injected = kick_gas(gas, x, &mut rng);
+            for (k, v) in imps.iter_mut().enumerate() {
+                inj0[k] = kick_test(v, x, species[k].mass, &mut rng);
+            }
+        }
+        collide_cell(
+            &ctx.params,
+            species,
+            gas,
+            &mut imps,
+            &mut w.gmax[lc],
+            &mut w.gmax0[lc * ns..(lc + 1) * ns],
+            &mut out,
+            &mut out0,
+            &mut rng,
+        );
+        if ctx.case_i {
+            let e = ctx.eps;
+            w.ema_n[lc] += e * (gas.len() as f64 - w.ema_n[lc]);
+            w.ema_diss[lc] += e * (out.dissipated - w.ema_diss[lc]);
+            if ctx.xi == XiSource::Theory {
+                w.ema_e[lc] += e * (thermal_energy(gas) - w.ema_e[lc]);
+            }
+        }
+        let add_rates = |r: &mut [f64]| {
+            r[0] += out.collisions as f64;
+            r[1] += out.dissipated;
+            r[2] += out.injected;
+            for k in 0..ns {
+                r[3 + 3 * k] += out0[k].collisions as f64;
+                r[4 + 3 * k] += out0[k].dissipated;
+                r[5 + 3 * k] += inj0[k];
+            }
+        };
+        add_rates(&mut w.mon_rates[lc * rs..(lc + 1) * rs]);
+        if ctx.sampling {
+            add_rates(&mut w.smp_rates[lc * rs..(lc + 1) * rs]);
+        }
+        if ctx.sample_now {
+            gtmp.fill(0.0);
+            add_gas_moments(gas, &mut gtmp);
+            for (a, b) in w.mon_gas[lc * gs..(lc + 1) * gs].iter_mut().zip(&gtmp) {
+                *a += b;
+            }
+            if ctx.sampling {
+                for (a, b) in w.smp_gas[lc * gs..(lc + 1) * gs].iter_mut().zip(&gtmp) {
+                    *a += b;
+                }
+            }
+            for (k, v) in imps.iter().enumerate() {
+                itmp.fill(0.0);
+                add_imp_moments(v, &mut itmp);
+                let o = (lc * ns + k) * is;
+                for (a, b) in w.mon_imp[o..o + is].iter_mut().zip(&itmp) {
+                    *a += b;
+                }
+                if ctx.sampling {
+                    for (a, b) in w.smp_imp[o..o + is].iter_mut().zip(&itmp) {
+                        *a += b;
+                    }
+                }
+            }
+        }
+        tot.gas.collisions += out.collisions;
+        tot.gas.candidates += out.candidates;
+        tot.gas.violations += out.violations;
+        for o in &out0 {
+            tot.imp.collisions += o.collisions;
+            tot.imp.violations += o.violations;
+        }
+    }
+    tot
+}
+
+/// Case II initial guess of `U+ = -U-`: Navier-Stokes simple shear with local
+/// balance, `eta0 a^2 = (d/2) p zeta` gives `a* = a/nu = sqrt(d zeta*/2)`;
+/// `U+ - U- = 1.3 a* nu h` (the factor allows for wall slip), with `nu` at the
+/// mean density and `T = 2 T-`.
+fn initial_wall_speed(dv: &Derived, alpha: f64) -> f64 {
+    let a_star = (dv.d as f64 * units::maxwellian_zeta_star(dv.d, alpha) / 2.0).sqrt();
+    let t = 2.0f64.max(dv.t_upper);
+    0.5 * 1.3 * a_star * units::nu(dv.d, dv.density, t) * dv.h
+}
+
+/// Three thermal diffusion times `h^2/(pi^2 kappa)`, `kappa = lambda0/(n d/2)`,
+/// at `T-` and the mean density, in mean free times (and at least 50).
+fn default_transient(dv: &Derived) -> f64 {
+    let kappa = units::lambda0(dv.d, 1.0) / (dv.density * dv.d as f64 / 2.0);
+    let t = dv.h * dv.h / (std::f64::consts::PI.powi(2) * kappa);
+    (3.0 * t / dv.mean_free_time).max(50.0)
+}
+
+/// Bulk viscous heating `-P_xy dU_x/dy` over bulk dissipation, from a profile:
+/// `U_x` fitted linearly in the central fraction `bulk` of the slab.
+fn bulk_heating_ratio(p: &BlockProfile, y: &[f64], h: f64, bulk: f64) -> f64 {
+    let (Some(ux), Some(pxy), Some(dis)) = (
+        p.fields.get(field::UX),
+        p.fields.get(field::PXY),
+        p.fields.get(field::DISSIPATION),
+    ) else {
+        return f64::NAN;
+    };
+    let idx: Vec<usize> = (0..y.len())
+        .filter(|&c| y[c].abs() <= 0.5 * bulk * h)
+        .collect();
+    if idx.len() < 2 {
+        return f64::NAN;
+    }
+    let m = idx.len() as f64;
+    let ym = idx.iter().map(|&c| y[c]).sum::<f64>() / m;
+    let um = idx.iter().map(|&c| ux[c]).sum::<f64>() / m;
+    let sxy: f64 = idx.iter().map(|&c| (y[c] - ym) * (ux[c] - um)).sum();
+    let sxx: f64 = idx.iter().map(|&c| (y[c] - ym).powi(2)).sum();
+    let slope = sxy / sxx;
+    let pm = idx.iter().map(|&c| pxy[c]).sum::<f64>() / m;
+    let dm = idx.iter().map(|&c| dis[c]).sum::<f64>() / m;
+    -pm * slope / dm
+}

@@ -1,0 +1,364 @@
+//! Particles in structure-of-arrays form (positions `y`, velocities
+//! `[f64; D]`), kept sorted by cell with a counting sort after every free
+//! flight. The sort is parallel over fixed cell blocks and deterministic:
+//! within a cell, particles keep their order grouped by source block, so the
+//! result does not depend on the number of threads.
+
+use granseg_core::rng::{Rng, stream};
+use rand::RngExt;
+use rand_distr::StandardNormal;
+use rayon::prelude::*;
+
+use crate::config::WallKind;
+
+/// A wall as the free flight sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Wall {
+    pub kind: WallKind,
+    pub temperature: f64,
+    pub velocity: f64,
+}
+
+/// Geometry of the cell grid.
+#[derive(Debug, Clone)]
+pub(crate) struct Grid {
+    pub cells: usize,
+    pub half_h: f64,
+    pub inv_dy: f64,
+    /// Cell ranges of the blocks: block `b` has cells `block_start[b]..block_start[b+1]`.
+    pub block_start: Vec<usize>,
+    /// Block of each cell.
+    pub block_of_cell: Vec<u16>,
+}
+
+impl Grid {
+    pub fn new(cells: usize, h: f64, blocks: usize) -> Self {
+        let block_start: Vec<usize> = (0..=blocks).map(|b| b * cells / blocks).collect();
+        let mut block_of_cell = vec![0u16; cells];
+        for b in 0..blocks {
+            for c in block_start[b]..block_start[b + 1] {
+                block_of_cell[c] = b as u16;
+            }
+        }
+        Grid {
+            cells,
+            half_h: 0.5 * h,
+            inv_dy: cells as f64 / h,
+            block_start,
+            block_of_cell,
+        }
+    }
+
+    pub fn blocks(&self) -> usize {
+        self.block_start.len() - 1
+    }
+
+    /// Cell of position `y` (clamped to the grid).
+    #[inline(always)]
+    pub fn cell_of(&self, y: f64) -> usize {
+        let c = ((y + self.half_h) * self.inv_dy) as usize; // saturating cast: negatives -> 0
+        c.min(self.cells - 1)
+    }
+}
+
+/// One set of particles (the gas, or one impurity species).
+#[derive(Debug, Clone)]
+pub(crate) struct Particles<const D: usize> {
+    pub y: Vec<f64>,
+    pub v: Vec<[f64; D]>,
+    y2: Vec<f64>,
+    v2: Vec<[f64; D]>,
+    cell: Vec<u32>,
+    /// `off[c]..off[c+1]` are the particles of cell `c`.
+    pub off: Vec<usize>,
+    /// Particle mass (gas 1, impurity `mu`).
+    pub mass: f64,
+    counts: Vec<u32>,
+    leavers: Vec<Vec<Vec<u32>>>,
+}
+
+/// Sample the velocity of a particle re-emitted by a thermal wall:
+/// normal component from the flux-weighted (Rayleigh) law
+/// `|v_y| = sqrt(-2 (T/m) ln u)` pointing into the gas (`sign`), tangential
+/// components Maxwellian at `T`, shifted by the wall velocity along x.
+#[inline]
+pub(crate) fn thermal_reemission<const D: usize>(
+    v: &mut [f64; D],
+    wall: &Wall,
+    mass: f64,
+    sign: f64,
+    rng: &mut Rng,
+) {
+    let s = (wall.temperature / mass).sqrt();
+    let u: f64 = 1.0 - rng.random::<f64>(); // in (0, 1]
+    v[1] = sign * s * (-2.0 * u.ln()).sqrt();
+    let z: f64 = rng.sample(StandardNormal);
+    v[0] = wall.velocity + s * z;
+    for vk in v.iter_mut().skip(2) {
+        let z: f64 = rng.sample(StandardNormal);
+        *vk = s * z;
+    }
+}
+
+/// Key of a lazily created random stream `(seed, k1, k2, k3)`.
+pub(crate) type StreamKey = (u64, u64, u64, u64);
+
+/// Free flight of one particle over `dt` between walls at `-h/2` (`walls[0]`)
+/// and `+h/2` (`walls[1]`), with as many wall hits as happen in the step.
+/// The generator for thermal re-emission is created on first use from `key`.
+/// Returns the number of wall hits.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn free_flight<const D: usize>(
+    y: &mut f64,
+    v: &mut [f64; D],
+    dt: f64,
+    half_h: f64,
+    walls: &[Wall; 2],
+    mass: f64,
+    rng: &mut Option<Rng>,
+    key: StreamKey,
+) -> u32 {
+    let yn = *y + v[1] * dt;
+    if yn <= half_h && yn >= -half_h {
+        *y = yn;
+        return 0;
+    }
+    let mut hits = 0;
+    let mut t = dt;
+    let mut yy = *y;
+    loop {
+        let yn = yy + v[1] * t;
+        let (wi, wy, sign) = if yn > half_h {
+            (1, half_h, -1.0)
+        } else if yn < -half_h {
+            (0, -half_h, 1.0)
+        } else {
+            yy = yn;
+            break;
+        };
+        let th = ((wy - yy) / v[1]).clamp(0.0, t);
+        t -= th;
+        yy = wy;
+        hits += 1;
+        match walls[wi].kind {
+            WallKind::Specular => v[1] = -v[1],
+            WallKind::Thermal => {
+                let r = rng.get_or_insert_with(|| stream(key.0, key.1, key.2, key.3));
+                thermal_reemission(v, &walls[wi], mass, sign, r);
+            }
+        }
+        if hits > 1000 {
+            // pathological v_y ~ 0 at a wall: leave the particle at the wall.
+            break;
+        }
+    }
+    *y = yy.clamp(-half_h, half_h);
+    hits
+}
+
+/// Split `s` into consecutive chunks at the cumulative `bounds`
+/// (`bounds[0] = 0`, last = total length used).
+pub(crate) fn split_at_bounds<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Vec<&'a mut [T]> {
+    let mut out = Vec::with_capacity(bounds.len().saturating_sub(1));
+    for w in bounds.windows(2) {
+        let (a, rest) = s.split_at_mut(w[1] - w[0]);
+        out.push(a);
+        s = rest;
+    }
+    out
+}
+
+impl<const D: usize> Particles<D> {
+    /// Particles at positions `y` with velocities `v`, sorted by cell now
+    /// (stable counting sort, serial).
+    pub fn new(y: Vec<f64>, v: Vec<[f64; D]>, mass: f64, grid: &Grid) -> Self {
+        let n = y.len();
+        let nb = grid.blocks();
+        let mut p = Particles {
+            y: Vec::new(),
+            v: Vec::new(),
+            y2: vec![0.0; n],
+            v2: vec![[0.0; D]; n],
+            cell: vec![0; n],
+            off: vec![0; grid.cells + 1],
+            mass,
+            counts: vec![0; nb * grid.cells],
+            leavers: vec![vec![Vec::new(); nb]; nb],
+        };
+        let mut count = vec![0usize; grid.cells + 1];
+        for &yi in &y {
+            count[grid.cell_of(yi) + 1] += 1;
+        }
+        for c in 0..grid.cells {
+            count[c + 1] += count[c];
+        }
+        p.off.copy_from_slice(&count);
+        let mut cur = count;
+        let mut ys = vec![0.0; n];
+        let mut vs = vec![[0.0; D]; n];
+        for i in 0..n {
+            let c = grid.cell_of(y[i]);
+            ys[cur[c]] = y[i];
+            vs[cur[c]] = v[i];
+            cur[c] += 1;
+        }
+        p.y = ys;
+        p.v = vs;
+        p
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.y.len()
+    }
+
+    /// Particle index bounds of the cell blocks.
+    pub fn block_bounds(&self, grid: &Grid) -> Vec<usize> {
+        grid.block_start.iter().map(|&c| self.off[c]).collect()
+    }
+
+    /// Bytes held per particle by the arrays (capacity).
+    pub fn bytes(&self) -> usize {
+        self.y.capacity() * 8
+            + self.y2.capacity() * 8
+            + (self.v.capacity() + self.v2.capacity()) * 8 * D
+            + self.cell.capacity() * 4
+            + self
+                .leavers
+                .iter()
+                .flatten()
+                .map(|l| l.capacity() * 4)
+                .sum::<usize>()
+            + self.counts.capacity() * 4
+            + self.off.capacity() * 8
+    }
+
+    /// Free flight over `dt` (walls included), then counting sort by cell.
+    /// Random streams for wall re-emission: `(seed, step, block, 1000 + set)`.
+    /// Returns the number of wall hits.
+    #[allow(clippy::too_many_arguments)]
+    pub fn stream_and_sort(
+        &mut self,
+        grid: &Grid,
+        dt: f64,
+        walls: &[Wall; 2],
+        seed: u64,
+        step: u64,
+        set: u64,
+    ) -> u64 {
+        let nc = grid.cells;
+        let nb = grid.blocks();
+        let bounds = self.block_bounds(grid);
+        let mass = self.mass;
+        let half_h = grid.half_h;
+        // Phase A: free flight, new cell, per-block histogram and leaver lists.
+        let hits: Vec<u64> = {
+            let ys = split_at_bounds(&mut self.y, &bounds);
+            let vs = split_at_bounds(&mut self.v, &bounds);
+            let cs = split_at_bounds(&mut self.cell, &bounds);
+            let counts: Vec<&mut [u32]> = self.counts.chunks_mut(nc).collect();
+            let leavers: Vec<&mut Vec<Vec<u32>>> = self.leavers.iter_mut().collect();
+            ys.into_par_iter()
+                .zip(vs)
+                .zip(cs)
+                .zip(counts)
+                .zip(leavers)
+                .enumerate()
+                .map(|(b, ((((y, v), cell), cnt), lv))| {
+                    cnt.fill(0);
+                    for l in lv.iter_mut() {
+                        l.clear();
+                    }
+                    let (c0, c1) = (grid.block_start[b], grid.block_start[b + 1]);
+                    let base = bounds[b];
+                    let mut rng: Option<Rng> = None;
+                    let key = (seed, step, b as u64, 1000 + set);
+                    let mut hits = 0u64;
+                    for i in 0..y.len() {
+                        hits += free_flight(
+                            &mut y[i], &mut v[i], dt, half_h, walls, mass, &mut rng, key,
+                        ) as u64;
+                        let c = grid.cell_of(y[i]);
+                        cell[i] = c as u32;
+                        cnt[c] += 1;
+                        if c < c0 || c >= c1 {
+                            lv[grid.block_of_cell[c] as usize].push((base + i) as u32);
+                        }
+                    }
+                    hits
+                })
+                .collect()
+        };
+        // Phase B: new offsets and, per (source block, cell), the first slot.
+        let mut new_off = vec![0usize; nc + 1];
+        for c in 0..nc {
+            let mut s = 0usize;
+            for b in 0..nb {
+                s += self.counts[b * nc + c] as usize;
+            }
+            new_off[c + 1] = new_off[c] + s;
+        }
+        let mut start = vec![0u32; nb * nc];
+        for c in 0..nc {
+            let mut pos = new_off[c];
+            for b in 0..nb {
+                start[b * nc + c] = pos as u32;
+                pos += self.counts[b * nc + c] as usize;
+            }
+        }
+        // Phase C: scatter into the second buffers, parallel over destination blocks.
+        let new_bounds: Vec<usize> = grid.block_start.iter().map(|&c| new_off[c]).collect();
+        {
+            let y2 = split_at_bounds(&mut self.y2, &new_bounds);
+            let v2 = split_at_bounds(&mut self.v2, &new_bounds);
+            let (y, v, cell, leavers) = (&self.y, &self.v, &self.cell, &self.leavers);
+            let start = &start;
+            y2.into_par_iter()
+                .zip(v2)
+                .enumerate()
+                .for_each(|(bd, (oy, ov))| {
+                    let (c0, c1) = (grid.block_start[bd], grid.block_start[bd + 1]);
+                    let ncb = c1 - c0;
+                    let base = new_off[c0];
+                    let mut cur = vec![0u32; nb * ncb];
+                    for b in 0..nb {
+                        for c in c0..c1 {
+                            cur[b * ncb + c - c0] = start[b * nc + c] - base as u32;
+                        }
+                    }
+                    // stayers of the own source block
+                    {
+                        let cur = &mut cur[bd * ncb..(bd + 1) * ncb];
+                        for i in bounds[bd]..bounds[bd + 1] {
+                            let c = cell[i] as usize;
+                            if c >= c0 && c < c1 {
+                                let p = &mut cur[c - c0];
+                                oy[*p as usize] = y[i];
+                                ov[*p as usize] = v[i];
+                                *p += 1;
+                            }
+                        }
+                    }
+                    for (b, lv) in leavers.iter().enumerate() {
+                        if b == bd {
+                            continue;
+                        }
+                        let cur = &mut cur[b * ncb..(b + 1) * ncb];
+                        for &i in &lv[bd] {
+                            let i = i as usize;
+                            let c = cell[i] as usize;
+                            let p = &mut cur[c - c0];
+                            oy[*p as usize] = y[i];
+                            ov[*p as usize] = v[i];
+                            *p += 1;
+                        }
+                    }
+                });
+        }
+        std::mem::swap(&mut self.y, &mut self.y2);
+        std::mem::swap(&mut self.v, &mut self.v2);
+        self.off = new_off;
+        hits.iter().sum()
+    }
+}

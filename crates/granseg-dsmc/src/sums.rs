@@ -1,0 +1,221 @@
+//! Per-cell accumulators of moments and rates, and their conversion into the
+//! profile fields of [`granseg_analysis::profile::field`].
+
+use granseg_analysis::profile::{BlockProfile, field};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Field names this crate adds to the analysis contract (impurity species
+/// `k` as `name[k]`, like [`field::impurity`]).
+pub mod extra_field {
+    /// Impurity-gas collisions per unit volume and time (species `k`).
+    pub const COLLISION_RATE0: &str = "collision_rate0";
+    /// Energy dissipated by impurities in impurity-gas collisions per unit volume and time.
+    pub const DISSIPATION0: &str = "dissipation0";
+    /// Energy injected by the thermostat into the impurities per unit volume and time.
+    pub const INJECTION0: &str = "injection0";
+}
+
+/// Number of gas sums per cell: count, `sum v_k` (D), `sum v_k^2` (D),
+/// `sum v_k v_y` for `k != y` (D-1), `sum |v|^2 v_y`.
+pub(crate) fn gas_stride(d: usize) -> usize {
+    3 * d + 1
+}
+/// Impurity sums per cell and species: count, `sum v_k` (D), `sum |v|^2`.
+pub(crate) fn imp_stride(d: usize) -> usize {
+    d + 2
+}
+/// Rate sums per cell: gas collisions, dissipated, injected; then the same per species.
+pub(crate) fn rate_stride(ns: usize) -> usize {
+    3 + 3 * ns
+}
+
+/// Accumulated sums over a window (sampling block or monitor interval).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Sums {
+    /// Gas moment sums, `cells x gas_stride`.
+    pub gas: Vec<f64>,
+    /// Impurity moment sums, `cells x species x imp_stride`.
+    pub imp: Vec<f64>,
+    /// Rate sums (simulated collisions and energies), `cells x rate_stride`.
+    pub rates: Vec<f64>,
+    /// Number of moment samples taken.
+    pub samples: u64,
+    /// Number of steps covered.
+    pub steps: u64,
+}
+
+impl Sums {
+    pub(crate) fn new(d: usize, cells: usize, ns: usize) -> Self {
+        Sums {
+            gas: vec![0.0; cells * gas_stride(d)],
+            imp: vec![0.0; cells * ns * imp_stride(d)],
+            rates: vec![0.0; cells * rate_stride(ns)],
+            samples: 0,
+            steps: 0,
+        }
+    }
+
+    pub(crate) fn clear(&mut self) {
+        self.gas.fill(0.0);
+        self.imp.fill(0.0);
+        self.rates.fill(0.0);
+        self.samples = 0;
+        self.steps = 0;
+    }
+}
+
+/// Add the moments of gas velocities `v` to `s` (length `gas_stride(D)`).
+#[inline]
+pub(crate) fn add_gas_moments<const D: usize>(v: &[[f64; D]], s: &mut [f64]) {
+    let mut acc = [0.0f64; 16];
+    for vi in v {
+        let mut v2 = 0.0;
+        for k in 0..D {
+            acc[1 + k] += vi[k];
+            acc[1 + D + k] += vi[k] * vi[k];
+            v2 += vi[k] * vi[k];
+        }
+        acc[1 + 2 * D] += vi[0] * vi[1];
+        if D == 3 {
+            acc[2 + 2 * D] += vi[D - 1] * vi[1];
+        }
+        acc[3 * D] += v2 * vi[1];
+    }
+    acc[0] = v.len() as f64;
+    for (a, b) in s.iter_mut().zip(acc.iter()) {
+        *a += b;
+    }
+}
+
+/// Add the moments of impurity velocities `v` to `s` (length `imp_stride(D)`).
+#[inline]
+pub(crate) fn add_imp_moments<const D: usize>(v: &[[f64; D]], s: &mut [f64]) {
+    let mut acc = [0.0f64; 8];
+    for vi in v {
+        let mut v2 = 0.0;
+        for k in 0..D {
+            acc[1 + k] += vi[k];
+            v2 += vi[k] * vi[k];
+        }
+        acc[1 + D] += v2;
+    }
+    acc[0] = v.len() as f64;
+    for (a, b) in s.iter_mut().zip(acc.iter()) {
+        *a += b;
+    }
+}
+
+/// Geometry and weights needed to turn sums into fields.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct FieldScale {
+    pub d: usize,
+    pub cells: usize,
+    pub dy: f64,
+    pub weight: f64,
+    pub dt: f64,
+}
+
+/// Convert sums into the block profile (time averages of each field per cell).
+///
+/// With `N` the count and `<.>` averages over all sampled particles of the
+/// cell: `n = <N> w/dy`, `U = <v>`, `T_kk = m(<v_k^2> - U_k^2)`,
+/// `T = sum_k T_kk/d`, `P_xy = n m(<v_x v_y> - U_x U_y)`, `P_yy = n T_yy`,
+/// `q_y = (n m/2)(<v^2 v_y> - U_y <v^2> - 2 U_k <v_k v_y> + 2 U_y U^2)`
+/// (kinetic parts; the dilute gas has no collisional transfer), rates per unit
+/// volume and time `= sum w/(dy t)`.
+pub(crate) fn to_block(s: &Sums, sc: &FieldScale, masses: &[f64]) -> BlockProfile {
+    let d = sc.d;
+    let nc = sc.cells;
+    let ns = masses.len();
+    let gs = gas_stride(d);
+    let is = imp_stride(d);
+    let rs = rate_stride(ns);
+    let duration = s.steps as f64 * sc.dt;
+    let samples = s.samples.max(1) as f64;
+    let vol = sc.dy;
+    let rate_scale = if duration > 0.0 {
+        sc.weight / (vol * duration)
+    } else {
+        0.0
+    };
+    let mut f: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    let mut put = |name: String, c: usize, x: f64| {
+        f.entry(name).or_insert_with(|| vec![0.0; nc])[c] = x;
+    };
+    for c in 0..nc {
+        let g = &s.gas[c * gs..(c + 1) * gs];
+        let cnt = g[0];
+        let n = cnt / samples * sc.weight / vol;
+        put(field::N.into(), c, n);
+        let (mut u, mut tkk) = ([0.0f64; 3], [0.0f64; 3]);
+        let (mut pxy, mut qy) = (0.0, 0.0);
+        if cnt > 0.0 {
+            for k in 0..d {
+                u[k] = g[1 + k] / cnt;
+                tkk[k] = g[1 + d + k] / cnt - u[k] * u[k];
+            }
+            let vxvy = g[1 + 2 * d] / cnt;
+            let vzvy = if d == 3 { g[2 + 2 * d] / cnt } else { 0.0 };
+            let v2 = (0..d).map(|k| g[1 + d + k]).sum::<f64>() / cnt;
+            let v2vy = g[3 * d] / cnt;
+            let vyvy = g[1 + d + 1] / cnt;
+            let u2 = (0..d).map(|k| u[k] * u[k]).sum::<f64>();
+            let ukvkvy = u[0] * vxvy + u[1] * vyvy + if d == 3 { u[2] * vzvy } else { 0.0 };
+            pxy = n * (vxvy - u[0] * u[1]);
+            qy = 0.5 * n * (v2vy - u[1] * v2 - 2.0 * ukvkvy + 2.0 * u[1] * u2);
+        }
+        put(field::UX.into(), c, u[0]);
+        put(field::UY.into(), c, u[1]);
+        put(field::TXX.into(), c, tkk[0]);
+        put(field::TYY.into(), c, tkk[1]);
+        if d == 3 {
+            put(field::TZZ.into(), c, tkk[2]);
+        }
+        put(field::T.into(), c, tkk.iter().sum::<f64>() / d as f64);
+        put(field::PXY.into(), c, pxy);
+        put(field::PYY.into(), c, n * tkk[1]);
+        put(field::QY.into(), c, qy);
+        let r = &s.rates[c * rs..(c + 1) * rs];
+        put(field::COLLISION_RATE.into(), c, r[0] * rate_scale);
+        put(field::DISSIPATION.into(), c, r[1] * rate_scale);
+        put(field::INJECTION.into(), c, r[2] * rate_scale);
+        for (k, &m0) in masses.iter().enumerate() {
+            let q = &s.imp[(c * ns + k) * is..(c * ns + k + 1) * is];
+            let cnt0 = q[0];
+            let n0 = cnt0 / samples * sc.weight / vol;
+            let (mut u0, mut t0) = ([0.0f64; 3], 0.0);
+            if cnt0 > 0.0 {
+                for kk in 0..d {
+                    u0[kk] = q[1 + kk] / cnt0;
+                }
+                let u2 = (0..d).map(|kk| u0[kk] * u0[kk]).sum::<f64>();
+                let v2 = q[1 + d] / cnt0;
+                t0 = m0 * (v2 - u2) / d as f64;
+            }
+            put(field::impurity(k, field::N0), c, n0);
+            put(field::impurity(k, field::T0), c, t0);
+            put(field::impurity(k, field::UX0), c, u0[0]);
+            put(field::impurity(k, field::UY0), c, u0[1]);
+            put(
+                field::impurity(k, extra_field::COLLISION_RATE0),
+                c,
+                r[3 + 3 * k] * rate_scale,
+            );
+            put(
+                field::impurity(k, extra_field::DISSIPATION0),
+                c,
+                r[4 + 3 * k] * rate_scale,
+            );
+            put(
+                field::impurity(k, extra_field::INJECTION0),
+                c,
+                r[5 + 3 * k] * rate_scale,
+            );
+        }
+    }
+    BlockProfile {
+        duration,
+        fields: f,
+    }
+}

@@ -1,0 +1,274 @@
+//! Physics validation of the DSMC engine (fast versions; full-size ones ignored).
+
+use granseg_analysis::profile::{ProfileSeries, field};
+use granseg_dsmc::config::{DriveKind, WallKind};
+use granseg_dsmc::{Dsmc, DsmcConfig, Engine, units};
+
+/// Mean and standard error of block values.
+fn mean_err(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let v = x.iter().map(|a| (a - m).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (m, (v / n).sqrt())
+}
+
+/// Bulk thermal conductivity of one block: `T^{3/2}` fitted linearly in the
+/// bulk window, `lambda* = -3 q/(2 lambda0(1) slope)` with `q` the bulk mean.
+fn lambda_star_block(s: &ProfileSeries, b: usize, margin: f64) -> (f64, f64) {
+    let f = &s.blocks[b].fields;
+    let (t, q, p) = (&f[field::T], &f[field::QY], &f[field::PYY]);
+    let idx: Vec<usize> = (0..s.y.len())
+        .filter(|&c| s.y[c].abs() < 0.5 * s.h - margin)
+        .collect();
+    let m = idx.len() as f64;
+    let ym = idx.iter().map(|&c| s.y[c]).sum::<f64>() / m;
+    let t32: Vec<f64> = idx.iter().map(|&c| t[c].powf(1.5)).collect();
+    let tm = t32.iter().sum::<f64>() / m;
+    let sxy: f64 = idx
+        .iter()
+        .zip(&t32)
+        .map(|(&c, tt)| (s.y[c] - ym) * (tt - tm))
+        .sum();
+    let sxx: f64 = idx.iter().map(|&c| (s.y[c] - ym).powi(2)).sum();
+    let slope = sxy / sxx;
+    let qm = idx.iter().map(|&c| q[c]).sum::<f64>() / m;
+    let pm = idx.iter().map(|&c| p[c]).sum::<f64>() / m;
+    (-3.0 * qm / (2.0 * units::lambda0(3, 1.0) * slope), pm)
+}
+
+fn fourier(
+    particles: u64,
+    h: f64,
+    cells: usize,
+    dt: f64,
+    blocks: usize,
+    block_time: f64,
+) -> DsmcConfig {
+    let mut c = DsmcConfig::new(3, particles, h);
+    c.system.temperature_ratio = 2.0;
+    c.numerics.cells = Some(cells);
+    c.numerics.dt = Some(dt);
+    c.sampling.blocks = blocks;
+    c.sampling.block_time = block_time;
+    c.sampling.sample_every = 2;
+    c
+}
+
+fn check_fourier(cfg: &DsmcConfig, seed: u64, tol: f64) {
+    let mut sim = Dsmc::new(cfg, seed).unwrap();
+    let s = sim.run();
+    let margin = 4.0 * sim.derived().mean_free_path;
+    let (ls, ps): (Vec<f64>, Vec<f64>) = (0..s.blocks.len())
+        .map(|b| lambda_star_block(&s, b, margin))
+        .unzip();
+    let (l, le) = mean_err(&ls);
+    // pressure uniformity: relative spread of the block-averaged P_yy profile in the bulk
+    let np = s.y.len();
+    let pyy: Vec<f64> = (0..np)
+        .map(|c| {
+            s.blocks
+                .iter()
+                .map(|b| b.fields[field::PYY][c])
+                .sum::<f64>()
+                / s.blocks.len() as f64
+        })
+        .collect();
+    let bulk: Vec<f64> = (0..np)
+        .filter(|&c| s.y[c].abs() < 0.5 * s.h - margin)
+        .map(|c| pyy[c])
+        .collect();
+    let pmax = bulk.iter().cloned().fold(f64::MIN, f64::max);
+    let pmin = bulk.iter().cloned().fold(f64::MAX, f64::min);
+    let (pm, _) = mean_err(&ps);
+    println!(
+        "Fourier: lambda/lambda0 = {l:.4} +- {le:.4} (CE 1.025); P_yy bulk {pm:.5}, spread {:.2e}",
+        (pmax - pmin) / pm
+    );
+    assert!(
+        (l / 1.025 - 1.0).abs() < tol + 2.0 * le,
+        "lambda* = {l} +- {le}"
+    );
+    assert!(
+        (pmax - pmin) / pm < 0.01,
+        "P_yy not uniform: {pmin} .. {pmax}"
+    );
+}
+
+#[test]
+fn elastic_fourier_conductivity_fast() {
+    let cfg = fourier(40_000, 20.0, 60, 0.07, 10, 100.0);
+    check_fourier(&cfg, 11, 0.03);
+}
+
+#[test]
+#[ignore]
+fn elastic_fourier_conductivity_full() {
+    let cfg = fourier(400_000, 30.0, 150, 0.05, 20, 200.0);
+    check_fourier(&cfg, 12, 0.03);
+}
+
+/// Homogeneous white-noise heated gas: specular walls, Case I.
+fn homogeneous(alpha: f64, particles: u64, dt: f64, cells: usize) -> DsmcConfig {
+    let mut c = DsmcConfig::new(3, particles, 10.0);
+    c.system.alpha = alpha;
+    c.walls.lower.kind = WallKind::Specular;
+    c.walls.upper.kind = WallKind::Specular;
+    c.drive.kind = DriveKind::CaseI;
+    c.numerics.cells = Some(cells);
+    c.numerics.dt = Some(dt);
+    c
+}
+
+/// a2 = d/(d+2) <V^4>/<V^2>^2 - 1 from snapshots, with block errors.
+fn measure_a2(
+    sim: &mut Engine<3>,
+    blocks: usize,
+    snaps: usize,
+    every: u64,
+) -> (f64, f64, f64, f64) {
+    let mut a2s = Vec::new();
+    let mut chis = Vec::new();
+    for _ in 0..blocks {
+        let (mut s2, mut s4, mut n) = (0.0, 0.0, 0.0);
+        let (mut t0, mut n0) = (0.0, 0.0);
+        for _ in 0..snaps {
+            sim.advance(every);
+            let (_, v) = sim.gas();
+            for vi in v {
+                let v2 = vi[0] * vi[0] + vi[1] * vi[1] + vi[2] * vi[2];
+                s2 += v2;
+                s4 += v2 * v2;
+                n += 1.0;
+            }
+            if let Some((_, vi)) = sim.impurity(0) {
+                let mu = sim.config().impurities[0].mu;
+                for w in vi {
+                    t0 += mu * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+                    n0 += 1.0;
+                }
+            }
+        }
+        let (m2, m4) = (s2 / n, s4 / n);
+        a2s.push(3.0 / 5.0 * m4 / (m2 * m2) - 1.0);
+        if n0 > 0.0 {
+            chis.push((t0 / n0) / m2);
+        }
+    }
+    let (a, ae) = mean_err(&a2s);
+    let (c, ce) = if chis.is_empty() {
+        (f64::NAN, f64::NAN)
+    } else {
+        mean_err(&chis)
+    };
+    (a, ae, c, ce)
+}
+
+#[test]
+fn homogeneous_white_noise_a2_fast() {
+    let alpha = 0.5;
+    let mut sim = Engine::<3>::new(&homogeneous(alpha, 20_000, 0.05, 10), 5).unwrap();
+    sim.advance(3000);
+    let (a2, e, _, _) = measure_a2(&mut sim, 10, 40, 20);
+    let th = units::a2_white_noise(3, alpha);
+    println!("white noise alpha = {alpha}: a2 = {a2:.5} +- {e:.5}, Sonine {th:.5}");
+    assert!(
+        (a2 - th).abs() < 3.0 * e + 3e-3,
+        "a2 = {a2} +- {e}, theory {th}"
+    );
+}
+
+/// Case I temperature ratio in the Maxwellian approximation, from the energy
+/// balance of each species under the same `xi^2` (independent of the engine):
+/// `1 = sbar^{d-1} (s_g^2/2)^{3/2} M (1+alpha0) [(chi-1)/((1+mu) s_g^2) + M(1-alpha0)/2] 8/(1-alpha^2)`,
+/// `s_g^2 = chi/mu + 1`, `M = 1/(1+mu)` (derivation: docs/derivations/dsmc_drives.md).
+fn chi_i_maxwellian(d: usize, alpha: f64, mu: f64, omega: f64, alpha0: f64) -> f64 {
+    let sbar = 0.5 * (1.0 + omega);
+    let mm = 1.0 / (1.0 + mu);
+    let f = |chi: f64| {
+        let sg2 = chi / mu + 1.0;
+        sbar.powi(d as i32 - 1)
+            * (sg2 / 2.0).powf(1.5)
+            * mm
+            * (1.0 + alpha0)
+            * ((chi - 1.0) / ((1.0 + mu) * sg2) + mm * (1.0 - alpha0) / 2.0)
+            * 8.0
+            / (1.0 - alpha * alpha)
+            - 1.0
+    };
+    granseg_core::numerics::brent("chi_I", f, 1e-3, 1e3, 1e-13).unwrap()
+}
+
+fn homogeneous_chi(
+    alpha: f64,
+    n: u64,
+    n0: u64,
+    transient: u64,
+    blocks: usize,
+    block_time: f64,
+) -> Vec<(f64, f64, f64)> {
+    let mut cfg = homogeneous(alpha, n, 0.05, 10);
+    let sp = [(1.0, 1.0, alpha), (4.0, 1.0, alpha), (0.5, 1.0, alpha)];
+    for &(mu, omega, alpha0) in &sp {
+        cfg.impurities.push(granseg_dsmc::config::ImpuritySpecies {
+            name: None,
+            mu,
+            omega,
+            alpha0,
+            particles: n0,
+        });
+    }
+    cfg.sampling.block_time = block_time;
+    let mut sim = Dsmc::new(&cfg, 77).unwrap();
+    sim.advance(transient);
+    sim.start_sampling();
+    let mut chis = vec![Vec::new(); sp.len()];
+    for _ in 0..blocks {
+        let b = sim.sample_block();
+        let f = &b.fields;
+        let nt: f64 = (0..10).map(|c| f[field::N][c] * f[field::T][c]).sum();
+        let nn: f64 = f[field::N].iter().sum();
+        for k in 0..sp.len() {
+            let n0 = &f[&field::impurity(k, field::N0)];
+            let t0 = &f[&field::impurity(k, field::T0)];
+            let a: f64 = (0..10).map(|c| n0[c] * t0[c]).sum::<f64>() / n0.iter().sum::<f64>();
+            chis[k].push(a / (nt / nn));
+        }
+    }
+    sp.iter()
+        .zip(chis)
+        .map(|(&(mu, omega, alpha0), c)| {
+            let (m, e) = mean_err(&c);
+            let th = chi_i_maxwellian(3, alpha, mu, omega, alpha0);
+            println!("alpha = {alpha}, mu = {mu}, omega = {omega}: chi = {m:.5} +- {e:.5}, chi_I (Maxwellian balance) = {th:.5}");
+            (m, e, th)
+        })
+        .collect()
+}
+
+#[test]
+fn homogeneous_white_noise_chi_fast() {
+    let r = homogeneous_chi(0.8, 10_000, 10_000, 2000, 10, 20.0);
+    // identical impurity: chi = 1
+    assert!(
+        (r[0].0 - 1.0).abs() < 3.0 * r[0].1 + 2e-4,
+        "identical impurity chi = {} +- {}",
+        r[0].0,
+        r[0].1
+    );
+    for x in &r[1..] {
+        assert!(
+            (x.0 / x.2 - 1.0).abs() < 0.01 + 3.0 * x.1,
+            "chi = {} +- {}, chi_I = {}",
+            x.0,
+            x.1,
+            x.2
+        );
+    }
+}
+
+#[test]
+#[ignore]
+fn homogeneous_white_noise_chi_full() {
+    let r = homogeneous_chi(0.8, 50_000, 50_000, 4000, 20, 100.0);
+    assert!((r[0].0 - 1.0).abs() < 3.0 * r[0].1 + 1e-4);
+}
