@@ -2,6 +2,8 @@
 //! simple shear flow of the gas, the impurity in it (`chi_II`) and the Case II heat flux.
 
 use granseg_core::{Dimension, Mechanics};
+use granseg_theory::gas::cooling::ReferenceState;
+use granseg_theory::gas::transport::{CumulantCorrection, thermal_conductivity as ns_lambda};
 use granseg_theory::shear::couette::{CouetteHeatFlux, thermal_conductivity};
 use granseg_theory::shear::impurity::{ImpurityShearState, energy_balance, temperature_ratio};
 use granseg_theory::shear::moments::{GasGradRates, ImpurityGradRates};
@@ -255,6 +257,32 @@ fn bad_input_is_reported() {
     assert!(ImpurityShearState::at(&mech, 0.0).is_err());
 }
 
+#[test]
+fn chi_ii_on_a_dense_grid_of_the_physical_ranges() {
+    // deterministic complement of the property test: corners and interior of the ranges
+    let restitution = [0.2, 0.35, 0.5, 0.7, 0.9, 1.0];
+    let masses = [0.05, 0.125, 1.0 / 3.0, 1.0, 3.0, 8.0, 20.0];
+    let sizes = [0.2, 0.5, 1.0, 2.0, 5.0];
+    let mut worst_pyy = f64::INFINITY;
+    for d in [2, 3] {
+        for &alpha in &restitution {
+            for &alpha0 in &restitution {
+                for &mu in &masses {
+                    for &omega in &sizes {
+                        let mech = Mechanics::new(d, alpha, alpha0, mu, omega).unwrap();
+                        let s = ImpurityShearState::new(&mech)
+                            .unwrap_or_else(|e| panic!("{mech:?}: {e}"));
+                        assert!(s.chi.is_finite() && s.chi > 0.0);
+                        assert!(s.residual() < 1e-9 * (1.0 + s.rates.nu_00), "{mech:?}");
+                        worst_pyy = worst_pyy.min(s.p0_yy);
+                    }
+                }
+            }
+        }
+    }
+    assert!(worst_pyy > 0.1, "smallest P0*_yy = {worst_pyy}");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
@@ -313,12 +341,15 @@ fn report_tables() {
     }
     for d in DIMS {
         println!("simple shear + Couette, d = {d}");
-        println!(" alpha     a*       Pxx*     Pyy*     Pxy*     eta*   lambda*  lambda_x*  res");
+        println!(
+            " alpha     a*       Pxx*     Pyy*     Pxy*     eta*   lambda*  lambda_x*  res     NS-I(a2) NS-I(a2=0)"
+        );
         for alpha in [0.5, 0.6, 0.7, 0.8, 0.9, 1.0] {
             let s = SimpleShearState::new(d, alpha).unwrap();
             let h = CouetteHeatFlux::new(d, alpha).unwrap();
+            let ns = |c| ns_lambda(d, alpha, ReferenceState::WhiteNoise, c).unwrap();
             println!(
-                "{alpha:5.2} {:8.5} {:8.5} {:8.5} {:8.5} {:8.5} {:8.5} {:8.5} {:8.1e}",
+                "{alpha:5.2} {:8.5} {:8.5} {:8.5} {:8.5} {:8.5} {:8.5} {:8.5} {:8.1e} {:8.5} {:8.5}",
                 s.shear_rate,
                 s.p_xx,
                 s.p_yy,
@@ -326,7 +357,9 @@ fn report_tables() {
                 s.viscosity,
                 h.thermal_conductivity,
                 h.streamwise_conductivity,
-                s.residual().max(h.residual())
+                s.residual().max(h.residual()),
+                ns(CumulantCorrection::FirstSonine),
+                ns(CumulantCorrection::Maxwellian)
             );
         }
     }
