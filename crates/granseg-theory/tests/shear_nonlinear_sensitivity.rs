@@ -10,15 +10,20 @@
 //! full-direction cubature (the same construction as `shear_collision_moments.rs`, here with
 //! explicit `pi` and `q`), checks the isotropic forms (fit residuals), then solves Grad's
 //! simple-shear equations *with* the quadratic terms and the Couette heat-flux equations *with*
-//! the bilinear terms, and prints both theories side by side. Run:
+//! the bilinear terms, and prints both theories side by side; likewise for `chi_II` with the
+//! bilinear impurity-gas terms `phi0(v1) phi(v2)` (a second ignored test). Run:
 //! `cargo test --release -p granseg-theory --test shear_nonlinear_sensitivity -- --ignored --nocapture`.
 
-use granseg_core::Dimension;
 use granseg_core::collision::collide_pair;
+use granseg_core::collision::collide_test_particle;
+use granseg_core::numerics::brent;
 use granseg_core::numerics::gauss_legendre;
+use granseg_core::{Dimension, Mechanics};
 use granseg_theory::gas::units::eta0;
 use granseg_theory::shear::couette::CouetteHeatFlux;
+use granseg_theory::shear::impurity::temperature_ratio;
 use granseg_theory::shear::moments::GasGradRates;
+use granseg_theory::shear::moments::ImpurityGradRates;
 use granseg_theory::shear::simple_shear::SimpleShearState;
 use std::f64::consts::PI;
 
@@ -428,5 +433,363 @@ fn nonlinear_grad_sensitivity() {
                 xy
             );
         }
+    }
+}
+
+/// Impurity-gas moments with explicit traceless `pi0` (impurity) and `pi` (gas), full-direction
+/// cubature (gas `m = T = sigma = n = 1`, impurity `m0 = mu`, `T0 = chi`, contact `sigma12`):
+/// returns `(L_bilinear, L_lin_pi0, L_lin_pi, energy)` per unit `n0 n`, where the bilinear
+/// weight is `phi0(V1) phi(V2)`.
+#[allow(clippy::type_complexity, clippy::needless_range_loop)]
+fn impurity_cubature<const D: usize>(
+    mu: f64,
+    chi: f64,
+    alpha0: f64,
+    sigma12: f64,
+    pi0: &[[f64; D]; D],
+    pi: &[[f64; D]; D],
+) -> ([[f64; D]; D], [[f64; D]; D], [[f64; D]; D], f64) {
+    let d = D as f64;
+    let (s1, s2) = (chi / mu, 1.0);
+    let s = s1 + s2;
+    let s12 = s1 * s2 / s;
+    let (c1, c2) = (s1 / s, -s2 / s);
+    let (hx, hw) = gauss_hermite5();
+    let (rx, rw) = gauss_legendre(40);
+    let rmax = 7.5 * (2.0 * s).sqrt();
+    let (cx, cw) = gauss_legendre(8);
+    let nphi = 12;
+    let (sx, sw) = gauss_legendre(if D == 3 { 8 } else { 28 });
+    let n_gdir = if D == 3 { cx.len() * nphi } else { 32 };
+    let quad = |p: &[[f64; D]; D], v: &[f64; D]| -> f64 {
+        let mut s = 0.0;
+        for i in 0..D {
+            for j in 0..D {
+                s += p[i][j] * v[i] * v[j];
+            }
+        }
+        s
+    };
+    let (mut lb, mut l0, mut l1) = ([[0.0; D]; D], [[0.0; D]; D], [[0.0; D]; D]);
+    let mut energy = 0.0;
+    for ig in 0..5usize.pow(D as u32) {
+        let mut big_g = [0.0; D];
+        let mut w_g = 1.0;
+        let mut rest = ig;
+        for comp in big_g.iter_mut() {
+            let i = rest % 5;
+            rest /= 5;
+            *comp = (2.0 * s12).sqrt() * hx[i];
+            w_g *= hw[i] / PI.sqrt();
+        }
+        for idir in 0..n_gdir {
+            let (gh, w_dir) = if D == 3 {
+                let (ic, ip) = (idir / nphi, idir % nphi);
+                let ct = cx[ic];
+                let st = (1.0 - ct * ct).sqrt();
+                let ph = 2.0 * PI * ip as f64 / nphi as f64;
+                let mut gh = [0.0; D];
+                gh[0] = st * ph.cos();
+                gh[1] = st * ph.sin();
+                gh[2] = ct;
+                (gh, cw[ic] * 2.0 * PI / nphi as f64)
+            } else {
+                let ph = 2.0 * PI * idir as f64 / n_gdir as f64;
+                let mut gh = [0.0; D];
+                gh[0] = ph.cos();
+                gh[1] = ph.sin();
+                (gh, 2.0 * PI / n_gdir as f64)
+            };
+            let e = frame(&gh);
+            for (xr, wr) in rx.iter().zip(&rw) {
+                let r = 0.5 * rmax * (xr + 1.0);
+                let w_r = 0.5 * rmax * wr * r.powi(D as i32 - 1) * (-r * r / (2.0 * s)).exp()
+                    / (2.0 * PI * s).powf(d / 2.0);
+                let mut v1 = big_g;
+                let mut v2 = big_g;
+                for k in 0..D {
+                    v1[k] += c1 * r * gh[k];
+                    v2[k] += c2 * r * gh[k];
+                }
+                let p0 = quad(pi0, &v1) * mu / (2.0 * chi);
+                let p = quad(pi, &v2) * 0.5;
+                for (xs, ws) in sx.iter().zip(&sw) {
+                    let n_az = if D == 3 { 8 } else { 1 };
+                    for ia in 0..n_az {
+                        let mut sig = [0.0; D];
+                        let (cos_t, w_s);
+                        if D == 3 {
+                            let u = 0.5 * (xs + 1.0);
+                            let su = (1.0 - u * u).sqrt();
+                            let az = 2.0 * PI * ia as f64 / n_az as f64;
+                            for k in 0..D {
+                                sig[k] = u * gh[k] + su * (az.cos() * e[0][k] + az.sin() * e[1][k]);
+                            }
+                            cos_t = u;
+                            w_s = 0.5 * ws * 2.0 * PI / n_az as f64;
+                        } else {
+                            let th = 0.5 * PI * xs;
+                            for k in 0..D {
+                                sig[k] = th.cos() * gh[k] + th.sin() * e[0][k];
+                            }
+                            cos_t = th.cos();
+                            w_s = 0.5 * PI * ws;
+                        }
+                        let w = w_g * w_dir * w_r * w_s * r * cos_t * sigma12.powi(D as i32 - 1);
+                        let mut contact = sig;
+                        for c in contact.iter_mut() {
+                            *c = -*c;
+                        }
+                        let mut a1 = v1;
+                        collide_test_particle(&mut a1, &v2, mu, 1.0, alpha0, &contact);
+                        energy += w * 0.5 * mu * (sq(&a1) - sq(&v1));
+                        for i in 0..D {
+                            for j in 0..D {
+                                let dpsi = mu * (a1[i] * a1[j] - v1[i] * v1[j]);
+                                lb[i][j] += w * p0 * p * dpsi;
+                                l0[i][j] += w * p0 * dpsi;
+                                l1[i][j] += w * p * dpsi;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    (lb, l0, l1, energy)
+}
+
+/// Bilinear impurity coefficients at `chi`:
+/// `Lambda0^(2)/(p0 nu) = -e1 [sym(pi0 pi) - tr(pi0 pi) I/d] - e2 tr(pi0 pi) I`,
+/// `sym(A) = (A + A^T)/2`; the linear rates are checked against the closed forms.
+#[allow(clippy::needless_range_loop)]
+fn impurity_bilinear<const D: usize>(mech: &Mechanics, chi: f64) -> (f64, f64) {
+    let d = D as f64;
+    let nu = 1.0 / eta0(mech.d, 1.0, 1.0, 1.0);
+    let imp = mech.impurity;
+    let mut pi0 = [[0.0; D]; D];
+    let mut pi = [[0.0; D]; D];
+    pi0[0][0] = 0.23;
+    pi0[1][1] = -0.09;
+    pi0[0][1] = -0.21;
+    pi0[1][0] = -0.21;
+    pi[0][0] = 0.17;
+    pi[1][1] = -0.28;
+    pi[0][1] = -0.33;
+    pi[1][0] = -0.33;
+    if D == 3 {
+        pi0[2][2] = -0.14;
+        pi0[1][2] = 0.06;
+        pi0[2][1] = 0.06;
+        pi[2][2] = 0.11;
+        pi[0][2] = -0.07;
+        pi[2][0] = -0.07;
+    } else {
+        pi0[1][1] = -0.23;
+        pi[1][1] = -0.17;
+    }
+    let (lb, l0, l1, energy) =
+        impurity_cubature::<D>(imp.mu, chi, imp.alpha0, imp.contact_ratio(), &pi0, &pi);
+    let p0 = chi;
+    let r = ImpurityGradRates::new(mech, chi).unwrap();
+    let dotm = |a: &[[f64; D]; D], b: &[[f64; D]; D]| {
+        let mut s = 0.0;
+        for i in 0..D {
+            for j in 0..D {
+                s += a[i][j] * b[i][j];
+            }
+        }
+        s
+    };
+    // linear checks: L0 = -p0 nu nu00 pi0, L1 = -p0 nu nu01 pi, energy = -(d/2) p0 nu zeta0
+    let n00 = -dotm(&l0, &pi0) / dotm(&pi0, &pi0) / (p0 * nu);
+    let n01 = -dotm(&l1, &pi) / dotm(&pi, &pi) / (p0 * nu);
+    let z0 = -2.0 * energy / (d * p0 * nu);
+    assert!(
+        (n00 - r.nu_00).abs() < 1e-8 * (1.0 + r.nu_00.abs()),
+        "{n00} {}",
+        r.nu_00
+    );
+    assert!(
+        (n01 - r.nu_01).abs() < 1e-8 * (1.0 + r.nu_01.abs()),
+        "{n01} {}",
+        r.nu_01
+    );
+    assert!(
+        (z0 - r.zeta0).abs() < 1e-8 * (1.0 + r.zeta0.abs()),
+        "{z0} {}",
+        r.zeta0
+    );
+    let mut sym = [[0.0; D]; D];
+    for i in 0..D {
+        for j in 0..D {
+            sym[i][j] = 0.5
+                * (0..D)
+                    .map(|k| pi0[i][k] * pi[k][j] + pi[i][k] * pi0[k][j])
+                    .sum::<f64>();
+        }
+    }
+    let tr_s: f64 = (0..D).map(|i| sym[i][i]).sum();
+    let mut sym_tl = sym;
+    let mut lb_tl = lb;
+    let tr_lb: f64 = (0..D).map(|i| lb[i][i]).sum();
+    for i in 0..D {
+        sym_tl[i][i] -= tr_s / d;
+        lb_tl[i][i] -= tr_lb / d;
+    }
+    let e1 = -dotm(&lb_tl, &sym_tl) / dotm(&sym_tl, &sym_tl) / (p0 * nu);
+    let e2 = -tr_lb / (d * tr_s) / (p0 * nu);
+    // isotropy check of the fitted form
+    let mut res = 0.0f64;
+    for i in 0..D {
+        for j in 0..D {
+            let fit = -p0 * nu * (e1 * sym_tl[i][j] + e2 * tr_s * if i == j { 1.0 } else { 0.0 });
+            res = res.max((lb[i][j] - fit).abs() / (p0 * nu));
+        }
+    }
+    assert!(res < 1e-8, "bilinear isotropy residual {res}");
+    (e1, e2)
+}
+
+/// `chi_II` with the bilinear impurity terms and the nonlinear gas state; the bilinear
+/// coefficients are re-evaluated at the current `chi` until `chi` changes by < 1e-6.
+#[allow(clippy::needless_range_loop)]
+fn chi_nonlinear<const D: usize>(mech: &Mechanics) -> (f64, f64, [f64; 3]) {
+    let d = D as f64;
+    let g = GasGradRates::new(mech.d, mech.alpha).unwrap();
+    let (c1, c2, _, _, _) = {
+        let (c, _) = coefficients::<D>(mech.alpha);
+        (c[0], c[1], c[2], c[3], c[4])
+    };
+    let (u, _) = nonlinear_shear(D, g.zeta, g.nu_eta, c1, c2);
+    let (xx, yy, xy, a) = (u[0], u[1], u[2], u[3]);
+    let mut pi = [[0.0; 3]; 3];
+    pi[0][0] = xx;
+    pi[1][1] = yy;
+    pi[0][1] = xy;
+    pi[1][0] = xy;
+    if D == 3 {
+        pi[2][2] = -xx - yy;
+    }
+    // given chi and (e1, e2): solve the yy, (zz), xy balances for pi0 (linear), return the xx
+    // balance residual and pi0 = (xx, yy, xy)
+    let solve = |chi: f64, e1: f64, e2: f64| -> (f64, [f64; 3]) {
+        let r = ImpurityGradRates::new(mech, chi).unwrap();
+        // bilinear term: -e1 [sym(pi0 pi)_tl] - e2 tr(pi0 pi) I ; pi0 unknown (p, q, t) =
+        // (pi0_xx, pi0_yy, pi0_xy), pi0_zz = -p - q (d = 3) or q = -p (d = 2)
+        let coll = |p0v: &[f64; 3], i: usize, j: usize| -> f64 {
+            let mut m = [[0.0; 3]; 3];
+            m[0][0] = p0v[0];
+            m[1][1] = p0v[1];
+            m[0][1] = p0v[2];
+            m[1][0] = p0v[2];
+            if D == 3 {
+                m[2][2] = -p0v[0] - p0v[1];
+            }
+            let mut sym = [[0.0; 3]; 3];
+            for a in 0..3 {
+                for b in 0..3 {
+                    sym[a][b] = 0.5
+                        * (0..3)
+                            .map(|k| m[a][k] * pi[k][b] + pi[a][k] * m[k][b])
+                            .sum::<f64>();
+                }
+            }
+            let tr: f64 = (0..D).map(|k| sym[k][k]).sum();
+            let kd = if i == j { 1.0 } else { 0.0 };
+            -r.zeta0 * kd
+                - r.nu_00 * m[i][j]
+                - r.nu_01 * pi[i][j]
+                - e1 * (sym[i][j] - tr * kd / d)
+                - e2 * tr * kd
+        };
+        let stream = |p0v: &[f64; 3], i: usize, j: usize| -> f64 {
+            let p0yj = if j == 1 {
+                1.0 + p0v[1]
+            } else if j == 0 {
+                p0v[2]
+            } else {
+                0.0
+            };
+            let p0yi = if i == 1 {
+                1.0 + p0v[1]
+            } else if i == 0 {
+                p0v[2]
+            } else {
+                0.0
+            };
+            a * (if i == 0 { p0yj } else { 0.0 } + if j == 0 { p0yi } else { 0.0 })
+        };
+        let eqs = |p0v: &[f64; 3]| -> [f64; 3] {
+            let e_yy = stream(p0v, 1, 1) - coll(p0v, 1, 1);
+            let e_xy = stream(p0v, 0, 1) - coll(p0v, 0, 1);
+            let e_3 = if D == 3 {
+                stream(p0v, 2, 2) - coll(p0v, 2, 2)
+            } else {
+                p0v[0] + p0v[1]
+            };
+            [e_yy, e_xy, e_3]
+        };
+        // linear in pi0: build the matrix by finite differences (exact for linear maps)
+        let z = [0.0; 3];
+        let e0 = eqs(&z);
+        let mut mat = [[0.0; 3]; 3];
+        for k in 0..3 {
+            let mut v = [0.0; 3];
+            v[k] = 1.0;
+            let ek = eqs(&v);
+            for i in 0..3 {
+                mat[i][k] = ek[i] - e0[i];
+            }
+        }
+        let b = [-e0[0], -e0[1], -e0[2]];
+        // Cramer
+        let det3 = |m: &[[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let det = det3(&mat);
+        let mut sol = [0.0; 3];
+        for k in 0..3 {
+            let mut mk = mat;
+            for i in 0..3 {
+                mk[i][k] = b[i];
+            }
+            sol[k] = det3(&mk) / det;
+        }
+        (stream(&sol, 0, 0) - coll(&sol, 0, 0), sol)
+    };
+    let mut chi = temperature_ratio(mech).unwrap();
+    let chi_lin = chi;
+    let mut pi0 = [0.0; 3];
+    for _ in 0..20 {
+        let (e1, e2) = impurity_bilinear::<D>(mech, chi);
+        let f = |lc: f64| solve(lc.exp(), e1, e2).0;
+        let ln = brent("chi nonlinear", f, chi.ln() - 1.0, chi.ln() + 1.0, 1e-12).unwrap();
+        let new = ln.exp();
+        pi0 = solve(new, e1, e2).1;
+        let done = (new / chi - 1.0).abs() < 1e-6;
+        chi = new;
+        if done {
+            break;
+        }
+    }
+    (chi_lin, chi, pi0)
+}
+
+#[test]
+#[ignore]
+fn nonlinear_grad_chi_ii_sensitivity() {
+    println!("d = 3, alpha = alpha0 = 0.9, omega = 1: chi_II linear vs with bilinear terms");
+    println!("   mu    chi_lin   chi_nl   P0yy*_nl  P0xy*_nl");
+    for mu in [0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0] {
+        let mech = Mechanics::new(3, 0.9, 0.9, mu, 1.0).unwrap();
+        let (cl, cn, p0) = chi_nonlinear::<3>(&mech);
+        println!(
+            "{mu:6.3} {cl:9.5} {cn:9.5} {:9.5} {:9.5}",
+            1.0 + p0[1],
+            p0[2]
+        );
     }
 }
