@@ -1,0 +1,152 @@
+//! Property tests of the theory over the physical ranges of issue 2:
+//! `alpha, alpha0 in [0.2, 1]`, `mu in [1/20, 20]`, `omega in [1/5, 5]` (both sampled
+//! log-uniformly), `d in {2, 3}`.
+//!
+//! * no panic, no NaN: every value returned is finite;
+//! * every temperature ratio is `> 0`;
+//! * root finders either converge to a true root (the residual of the equation they
+//!   solve vanishes at the value returned, checked independently of the solver) or
+//!   return an error; a failure is reported with its parameters, never as a number;
+//! * exact identities: an impurity identical to the gas (`mu = omega = 1`,
+//!   `alpha0 = alpha`) has `chi = 1` in every case and `Lambda = 0` at every Sonine level.
+
+use granseg_core::{Dimension, Mechanics};
+use granseg_theory::gas::cooling::{self, ReferenceState};
+use granseg_theory::gas::transport::{CumulantCorrection, ns_transport};
+use granseg_theory::prediction::{Case, predict};
+use granseg_theory::shear;
+use proptest::prelude::*;
+
+/// `(d, alpha, alpha0, mu, omega)` over the physical ranges.
+fn mechanics() -> impl Strategy<Value = Mechanics> {
+    (
+        prop_oneof![Just(2u32), Just(3u32)],
+        0.2f64..=1.0,
+        0.2f64..=1.0,
+        (1.0f64 / 20.0).ln()..=20f64.ln(),
+        (1.0f64 / 5.0).ln()..=5f64.ln(),
+    )
+        .prop_map(|(d, alpha, alpha0, ln_mu, ln_omega)| {
+            Mechanics::new(d, alpha, alpha0, ln_mu.exp(), ln_omega.exp()).expect("in range")
+        })
+}
+
+/// The gas `(d, alpha)` over the physical range.
+fn gas() -> impl Strategy<Value = (Dimension, f64)> {
+    (
+        prop_oneof![Just(Dimension::Two), Just(Dimension::Three)],
+        0.2f64..=1.0,
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 256,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    #[test]
+    fn gas_quantities_are_finite((d, alpha) in gas()) {
+        for state in [ReferenceState::WhiteNoise, ReferenceState::Hcs] {
+            let a2 = cooling::a2(d, alpha, state);
+            prop_assert!(a2.is_finite() && a2.abs() < 1.0, "a2 = {a2}");
+            let z = cooling::cooling_rate(d, alpha, a2);
+            prop_assert!(z.is_finite() && z >= 0.0, "zeta* = {z}");
+            for c in [CumulantCorrection::Maxwellian, CumulantCorrection::FirstSonine] {
+                let t = ns_transport(d, alpha, state, c).unwrap();
+                for (name, x) in [("eta*", t.eta), ("lambda*", t.lambda), ("mu*", t.mu)] {
+                    prop_assert!(x.is_finite(), "{name} = {x} at {d} {alpha} {state:?}");
+                }
+                prop_assert!(t.eta > 0.0 && t.lambda > 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn grad_shear_state_is_finite((d, alpha) in gas()) {
+        let s = shear::SimpleShearState::new(d, alpha).unwrap();
+        for x in [s.shear_rate, s.p_xx, s.p_yy, s.p_xy, s.viscosity] {
+            prop_assert!(x.is_finite());
+        }
+        prop_assert!(s.p_yy > 0.0 && s.p_xx > 0.0, "{s:?}");
+        // trace of P*_ij is d (p = nT)
+        let tr = s.p_xx + s.p_yy + s.p_zz.unwrap_or(0.0);
+        prop_assert!((tr - d.f()).abs() < 1e-12, "trace {tr}");
+        // Grad's linear theory may give no physical conductivity at strong inelasticity:
+        // then a documented error, never a non-positive value
+        match shear::thermal_conductivity(d, alpha) {
+            Ok(l) => prop_assert!(l.is_finite() && l > 0.0, "lambda*_II = {l}"),
+            Err(e) => prop_assert!(
+                e.to_string().contains("thermal conductivity"),
+                "undocumented error {e}"
+            ),
+        }
+    }
+
+    #[test]
+    fn chi_ii_is_a_positive_true_root(m in mechanics()) {
+        match shear::temperature_ratio(&m) {
+            Ok(chi) => {
+                prop_assert!(chi.is_finite() && chi > 0.0, "chi_II = {chi} at {m:?}");
+                // independent check of the root: the energy balance vanishes there,
+                // relative to its terms' scale (evaluated at chi and at chi*(1 +- 1e-6))
+                let f = |c: f64| shear::impurity::energy_balance(&m, c).unwrap();
+                let (f0, fp, fm) = (f(chi), f(chi * (1.0 + 1e-6)), f(chi * (1.0 - 1e-6)));
+                prop_assert!(
+                    f0.abs() <= (fp - fm).abs() + 1e-14,
+                    "F(chi_II) = {f0:e} not a root (F(chi +- 1e-6) = {fp:e}, {fm:e}) at {m:?}"
+                );
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(msg.contains("chi_II"), "undocumented error {msg}");
+            }
+        }
+    }
+
+    #[test]
+    fn prediction_never_panics_and_is_finite(m in mechanics(), case_ii in any::<bool>()) {
+        let case = if case_ii { Case::II } else { Case::I };
+        let p = predict(&m, case, 0.0).unwrap();
+        for x in [p.a2, p.a2_hcs, p.zeta_star, p.eta_star, p.lambda_star_ns, p.mu_star] {
+            prop_assert!(x.is_finite());
+        }
+        for (name, chi) in [("chi_I", p.chi_i), ("chi_II", p.chi_ii), ("chi_HCS", p.chi_hcs)] {
+            if let Some(chi) = chi {
+                prop_assert!(chi.is_finite() && chi > 0.0, "{name} = {chi} at {m:?}");
+            }
+        }
+        for l in [p.lambda.first, p.lambda.modified, p.lambda.second].into_iter().flatten() {
+            prop_assert!(l.is_finite(), "Lambda = {l} at {m:?}");
+        }
+        if let Some(l) = p.lambda_star_grad {
+            prop_assert!(l.is_finite() && l > 0.0);
+        }
+    }
+
+    #[test]
+    fn identical_impurity_is_a_gas_particle(d in prop_oneof![Just(2u32), Just(3u32)],
+                                            alpha in 0.2f64..=1.0) {
+        let m = Mechanics::new(d, alpha, alpha, 1.0, 1.0).unwrap();
+        let chi = shear::temperature_ratio(&m).unwrap();
+        prop_assert!((chi - 1.0).abs() < 1e-10, "chi_II = {chi}");
+        for case in [Case::I, Case::II] {
+            let p = predict(&m, case, 0.0).unwrap();
+            for (name, chi) in [("chi_I", p.chi_i), ("chi_II", p.chi_ii), ("chi_HCS", p.chi_hcs)] {
+                if let Some(chi) = chi {
+                    prop_assert!((chi - 1.0).abs() < 1e-10, "{name} = {chi} at alpha = {alpha}");
+                }
+            }
+            for (name, l) in [
+                ("first", p.lambda.first),
+                ("modified", p.lambda.modified),
+                ("second", p.lambda.second),
+            ] {
+                if let Some(l) = l {
+                    prop_assert!(l.abs() < 1e-10, "Lambda_{name} = {l} at alpha = {alpha}");
+                }
+            }
+        }
+    }
+}
