@@ -14,7 +14,7 @@
 //!   sampling into [`granseg_analysis::profile::ProfileSeries`].
 //! * [`sample`]: slab accumulators with kinetic and collisional-transfer parts.
 //! * [`enskog`]: equilibrium reference values (contact value, collision frequency).
-//! * [`checkpoint`]: serialisable state for checkpoints and resume.
+//! * [`system::State`]: serialisable state for checkpoints and resume.
 //!
 //! Reduced units: gas mass `m = 1`, gas diameter `sigma = 1`, temperature of
 //! the lower wall (or the initial temperature in a periodic box) `T = 1`.
@@ -32,4 +32,4 @@ pub mod system;
 
 pub use error::{MdError, Result};
 pub use setup::Setup;
-pub use system::{Homogeneous, System};
+pub use system::{Homogeneous, State, System};

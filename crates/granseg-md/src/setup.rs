@@ -41,7 +41,8 @@ pub struct Setup {
 pub struct SystemSpec {
     /// Spatial dimension, 2 (disks) or 3 (spheres).
     pub d: u32,
-    /// Number of gas particles.
+    /// Number of gas particles (key `n` or `particles`).
+    #[serde(alias = "particles")]
     pub n: usize,
     /// Solid volume (area) fraction of all particles, `phi = sum_i v_i / V`.
     pub phi: f64,
@@ -78,7 +79,8 @@ pub struct ImpuritySpec {
     pub omega: f64,
     /// Impurity-gas restitution in `(0, 1]`.
     pub alpha0: f64,
-    /// Number of impurity particles of this species.
+    /// Number of impurity particles of this species (key `number` or `particles`).
+    #[serde(alias = "particles")]
     pub number: usize,
 }
 
@@ -240,6 +242,26 @@ pub struct Sampling {
     /// initial mean free time (default 0.5).
     #[serde(default = "default_snap")]
     pub interval: f64,
+    /// Transient before sampling, in initial mean free times (default 200;
+    /// used by `granseg md run`).
+    #[serde(default = "default_transient")]
+    pub transient: f64,
+    /// Duration of one sampling block, in initial mean free times (default 100).
+    #[serde(default = "default_block")]
+    pub block_time: f64,
+    /// Number of sampling blocks (default 10).
+    #[serde(default = "default_blocks")]
+    pub blocks: usize,
+}
+
+fn default_transient() -> f64 {
+    200.0
+}
+fn default_block() -> f64 {
+    100.0
+}
+fn default_blocks() -> usize {
+    10
 }
 
 fn default_slabs() -> usize {
@@ -254,6 +276,9 @@ impl Default for Sampling {
         Sampling {
             slabs: default_slabs(),
             interval: default_snap(),
+            transient: default_transient(),
+            block_time: default_block(),
+            blocks: default_blocks(),
         }
     }
 }
@@ -371,6 +396,15 @@ impl Setup {
             ));
         }
         positive("sampling.interval", self.sampling.interval)?;
+        non_negative("sampling.transient", self.sampling.transient)?;
+        positive("sampling.block_time", self.sampling.block_time)?;
+        if self.sampling.blocks < 2 {
+            return Err(MdError::out_of_range(
+                "sampling.blocks",
+                self.sampling.blocks,
+                ">= 2 (error bars come from the scatter between blocks)",
+            ));
+        }
         Ok(())
     }
 }

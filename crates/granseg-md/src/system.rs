@@ -166,7 +166,7 @@ pub struct Homogeneous {
 
 /// Per-slab state of the white-noise thermostat.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct Kicks {
+pub(crate) struct Kicks {
     dt: f64,
     next: f64,
     index: u64,
@@ -478,7 +478,7 @@ impl<const D: usize> System<D> {
         let mut sys = System {
             setup: setup.clone(),
             pred: vec![Pred::EMPTY; n],
-            last: vec![f64::NEG_INFINITY; n],
+            last: vec![-1e300; n],
             head: vec![NONE; grid.ncells()],
             next: vec![NONE; n],
             prev: vec![NONE; n],
@@ -1463,6 +1463,166 @@ impl<const D: usize> System<D> {
         } else {
             self.counters.tc_elastic as f64 / self.counters.collisions as f64
         }
+    }
+}
+
+/// Finite stand-in for infinite times in serialised states (JSON has no infinity).
+fn enc(x: f64) -> f64 {
+    if x.is_finite() { x } else { f64::MAX }
+}
+fn dec(x: f64) -> f64 {
+    if x == f64::MAX { f64::INFINITY } else { x }
+}
+
+/// Everything needed to continue a run: the setup, all particle data, the
+/// predicted events, thermostat, sampler and counters. The heap and the cell
+/// lists are rebuilt from it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct State {
+    /// Spatial dimension.
+    pub d: usize,
+    /// The setup.
+    pub setup: Setup,
+    /// Current time.
+    pub now: f64,
+    /// Positions at the particles' own times, flattened `[i*d + a]`.
+    pub r: Vec<f64>,
+    /// Velocities, flattened.
+    pub v: Vec<f64>,
+    /// Own times.
+    pub t: Vec<f64>,
+    /// Event counters.
+    pub count: Vec<u32>,
+    /// Cell indices.
+    pub cell: Vec<u32>,
+    /// Species.
+    pub species: Vec<u8>,
+    /// Times of the last collision (TC model).
+    pub last: Vec<f64>,
+    /// Predicted pair times (`f64::MAX` for none).
+    pub pair_t: Vec<f64>,
+    /// Predicted boundary times.
+    pub bnd_t: Vec<f64>,
+    /// Predicted partners.
+    pub partner: Vec<u32>,
+    /// Partner counters at prediction.
+    pub partner_count: Vec<u32>,
+    /// Thermostat state.
+    kicks: Option<Kicks>,
+    /// Sampler accumulators.
+    pub sampler: Option<SlabSampler>,
+    /// Sampled blocks.
+    pub series: Option<ProfileSeries>,
+    /// Next snapshot time.
+    pub next_snap: f64,
+    /// Counters.
+    pub counters: Counters,
+    /// Homogeneous accumulators.
+    pub acc: Accum,
+    /// Thermal-wall events so far (random stream key).
+    pub wall_events: u64,
+    /// Runaway detector state `(events, time, collisions)`.
+    pub check: (u64, f64, u64),
+}
+
+impl<const D: usize> System<D> {
+    /// The serialisable state (for checkpoints).
+    pub fn state(&self) -> State {
+        let mut st = State {
+            d: D,
+            setup: self.setup.clone(),
+            now: self.now,
+            r: Vec::with_capacity(D * self.p.len()),
+            v: Vec::with_capacity(D * self.p.len()),
+            t: self.p.iter().map(|q| q.t).collect(),
+            count: self.p.iter().map(|q| q.count).collect(),
+            cell: self.p.iter().map(|q| q.cell).collect(),
+            species: self.species.clone(),
+            last: self.last.clone(),
+            pair_t: self.pred.iter().map(|p| enc(p.pair_t)).collect(),
+            bnd_t: self.pred.iter().map(|p| enc(p.bnd_t)).collect(),
+            partner: self.pred.iter().map(|p| p.partner).collect(),
+            partner_count: self.pred.iter().map(|p| p.partner_count).collect(),
+            kicks: self.kicks.clone(),
+            sampler: self.sampler.clone(),
+            series: self.series.clone(),
+            next_snap: enc(self.next_snap),
+            counters: self.counters,
+            acc: self.acc,
+            wall_events: self.wall_events,
+            check: (self.check_events, self.check_time, self.check_coll),
+        };
+        for q in &self.p {
+            st.r.extend_from_slice(&q.r);
+            st.v.extend_from_slice(&q.v);
+        }
+        st
+    }
+
+    /// Rebuild a system from a [`State`]; the run continues as it would have.
+    pub fn from_state(st: &State) -> Result<Self> {
+        if st.d != D {
+            return Err(MdError::Checkpoint(format!(
+                "state has d = {}, engine has {D}",
+                st.d
+            )));
+        }
+        let mut sys = System::<D>::new(&st.setup)?;
+        let n = sys.p.len();
+        let ok = [
+            st.r.len() == D * n,
+            st.v.len() == D * n,
+            st.t.len() == n,
+            st.count.len() == n,
+            st.cell.len() == n,
+            st.species.len() == n,
+            st.last.len() == n,
+            st.pair_t.len() == n,
+            st.bnd_t.len() == n,
+            st.partner.len() == n,
+            st.partner_count.len() == n,
+        ];
+        if ok.iter().any(|x| !x) {
+            return Err(MdError::Checkpoint(format!(
+                "array lengths do not match {n} particles"
+            )));
+        }
+        for i in 0..n {
+            let q = &mut sys.p[i];
+            q.r.copy_from_slice(&st.r[D * i..D * i + D]);
+            q.v.copy_from_slice(&st.v[D * i..D * i + D]);
+            q.t = st.t[i];
+            q.count = st.count[i];
+            sys.pred[i] = Pred {
+                pair_t: dec(st.pair_t[i]),
+                bnd_t: dec(st.bnd_t[i]),
+                partner: st.partner[i],
+                partner_count: st.partner_count[i],
+            };
+        }
+        sys.species = st.species.clone();
+        sys.last = st.last.clone();
+        sys.now = st.now;
+        sys.kicks = st.kicks.clone();
+        sys.sampler = st.sampler.clone();
+        sys.series = st.series.clone();
+        sys.next_snap = dec(st.next_snap);
+        sys.counters = st.counters;
+        sys.acc = st.acc;
+        sys.wall_events = st.wall_events;
+        (sys.check_events, sys.check_time, sys.check_coll) = st.check;
+        let ncell = sys.grid.ncells();
+        if st.cell.iter().any(|&c| c as usize >= ncell) {
+            return Err(MdError::Checkpoint("cell index out of range".into()));
+        }
+        sys.head.iter_mut().for_each(|h| *h = NONE);
+        for i in 0..n {
+            sys.p[i].cell = st.cell[i];
+            sys.insert(i, st.cell[i] as usize);
+        }
+        let keys: Vec<f64> = sys.pred.iter().map(|p| p.key()).collect();
+        sys.heap = EventHeap::build(&keys);
+        Ok(sys)
     }
 }
 

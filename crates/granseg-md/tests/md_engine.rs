@@ -142,3 +142,31 @@ fn bad_input_names_key_and_range() {
     let e = System::<2>::new(&setup).unwrap_err().to_string();
     assert!(e.contains("system.d"), "{e}");
 }
+
+#[test]
+fn checkpoint_resume_is_bit_identical() {
+    let mut setup = Setup::periodic(3, 400, 0.2, 0.8, 9);
+    setup.drive = Drive {
+        kind: DriveKind::WhiteNoise,
+        rule: Xi2Rule::LocalBalance,
+        ..Drive::default()
+    };
+    setup.sampling.slabs = 4;
+    let mut a = System::<3>::new(&setup).unwrap();
+    a.start_sampling();
+    a.run_until(2.0).unwrap();
+    let json = serde_json::to_string(&a.state()).unwrap();
+    let st: granseg_md::State = serde_json::from_str(&json).unwrap();
+    let mut b = System::<3>::from_state(&st).unwrap();
+    b.validate().unwrap();
+    a.run_until(4.0).unwrap();
+    b.run_until(4.0).unwrap();
+    a.end_block();
+    b.end_block();
+    for i in 0..a.len() {
+        assert_eq!(a.position(i), b.position(i), "particle {i}");
+        assert_eq!(a.velocity(i), b.velocity(i));
+    }
+    assert_eq!(a.counters(), b.counters());
+    assert_eq!(a.series(), b.series());
+}

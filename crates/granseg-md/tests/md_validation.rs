@@ -48,21 +48,47 @@ fn elastic_eos(n: usize, phi: f64, warm: f64, blocks: usize, block: f64) -> (f64
     (zm, ze, gm, ge)
 }
 
+/// Hard-sphere virial series in the packing fraction,
+/// `Z = 1 + sum_n B_n phi^{n-1}` with the exact coefficients
+/// `B_2..B_10 = 4, 10, 18.3648, 28.2245, 39.8151, 53.3444, 68.538, 85.81, 105.8`
+/// (B_4 to B_10 from Clisby and McCoy, J. Stat. Phys. 122, 15 (2006); B_4 and
+/// B_5 are the classical Boltzmann/Nijboer-van Hove/Ree-Hoover values).
+/// Returns `(Z, estimate of the truncation error = size of the last term)`.
+/// Carnahan-Starling replaces these by `n^2 + n - 2` (18, 28, 40, ...), which
+/// underestimates `Z` by about 0.04% at phi = 0.1 and 0.26% at phi = 0.3.
+fn z_virial(phi: f64) -> (f64, f64) {
+    let b = [
+        4.0, 10.0, 18.3648, 28.2245, 39.8151, 53.3444, 68.538, 85.81, 105.8,
+    ];
+    let mut z = 1.0;
+    let mut last = 0.0;
+    for (k, bn) in b.iter().enumerate() {
+        last = bn * phi.powi(k as i32 + 1);
+        z += last;
+    }
+    (z, last)
+}
+
 fn check_eos(n: usize, phi: f64, warm: f64, blocks: usize, block: f64) {
     let (z, ze, g, ge) = elastic_eos(n, phi, warm, blocks, block);
     let gcs = contact_value(3, phi);
     let zcs = 1.0 + 4.0 * phi * gcs;
+    let (zv, zv_err) = z_virial(phi);
+    let gv = (zv - 1.0) / (4.0 * phi);
     println!(
-        "phi = {phi}: Z = {z:.5} +- {ze:.5} (CS {zcs:.5}); nu/nu_B = {g:.5} +- {ge:.5} (CS g {gcs:.5}); N = {n}"
+        "phi = {phi}, N = {n}: Z = {z:.5} +- {ze:.5} (virial series {zv:.5}, CS {zcs:.5}); \
+         nu/nu_B = {g:.5} +- {ge:.5} (virial g {gv:.5}, CS g {gcs:.5})"
     );
-    // Carnahan-Starling is itself accurate to ~0.1% here; allow 3 error bars plus that
+    // against the exact virial series: 3 error bars plus its truncation error
+    // plus a finite-size allowance of 2/N (relative)
+    let tol_z = 3.0 * ze + zv_err + 2.0 / n as f64 * zv;
+    assert!((z - zv).abs() < tol_z, "Z = {z} +- {ze} vs virial {zv}");
+    let tol_g = 3.0 * ge + zv_err / (4.0 * phi) + 2.0 / n as f64 * gv;
+    assert!((g - gv).abs() < tol_g, "g = {g} +- {ge} vs virial {gv}");
+    // and Carnahan-Starling within its own known error (its difference from the series)
     assert!(
-        (z - zcs).abs() < 3.0 * ze + 2e-3 * zcs,
-        "Z = {z} +- {ze} vs CS {zcs}"
-    );
-    assert!(
-        (g - gcs).abs() < 3.0 * ge + 2e-3 * gcs,
-        "g = {g} +- {ge} vs CS {gcs}"
+        (z - zcs).abs() < tol_z + (zv - zcs).abs(),
+        "Z = {z} vs CS {zcs}"
     );
 }
 
