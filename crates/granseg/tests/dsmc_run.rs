@@ -1,0 +1,171 @@
+//! `granseg dsmc run`: run directory, summary, refusal to overwrite, and
+//! interrupt + resume giving the same numbers as an uninterrupted run (also
+//! with a different thread count).
+
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn granseg() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granseg"))
+}
+
+fn config(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/configs/good")
+        .join(name)
+}
+
+fn tmpdir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("granseg-run-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn run(args: &[&str], extra: &[&Path]) -> std::process::Output {
+    let out = granseg()
+        .args(["dsmc", "run", "--quiet"])
+        .args(args)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).contains("panicked"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn ok(out: std::process::Output) -> std::process::Output {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn summary(dir: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn interrupted_then_resumed_equals_uninterrupted() {
+    let cfg = config("case1_small.toml");
+    let a = tmpdir("a");
+    let b = tmpdir("b");
+    ok(run(&["--threads", "1", "--out"], &[&a, &cfg]));
+    // Interrupt inside the transient (400 steps), then inside the sampling
+    // blocks, then let it finish; with two threads.
+    let out = ok(run(
+        &["--threads", "2", "--interrupt-after-steps", "150", "--out"],
+        &[&b, &cfg],
+    ));
+    let _ = out;
+    assert!(b.join("checkpoint.json").exists() && !b.join("summary.json").exists());
+    ok(run(&["--interrupt-after-steps", "420", "--resume"], &[&b]));
+    assert!(!b.join("summary.json").exists());
+    ok(run(&["--threads", "2", "--resume"], &[&b]));
+    assert_eq!(
+        std::fs::read(a.join("blocks.json")).unwrap(),
+        std::fs::read(b.join("blocks.json")).unwrap(),
+        "sampled blocks differ"
+    );
+    assert_eq!(
+        std::fs::read(a.join("profiles.csv")).unwrap(),
+        std::fs::read(b.join("profiles.csv")).unwrap()
+    );
+    let (sa, sb) = (summary(&a), summary(&b));
+    assert_eq!(sa["measured"], sb["measured"]);
+    assert_eq!(sa["analysis"], sb["analysis"]);
+    assert_eq!(sb["run"]["sessions"], 3);
+    assert_eq!(sa["run"]["steps"], sb["run"]["steps"]);
+    for d in [a, b] {
+        std::fs::remove_dir_all(d).unwrap();
+    }
+}
+
+#[test]
+fn run_directory_holds_config_profiles_summary_and_checkpoint() {
+    let cfg = config("case2_small.toml");
+    let d = tmpdir("layout");
+    ok(run(&["--seed", "7", "--out"], &[&d, &cfg]));
+    for f in [
+        "config.toml",
+        "profiles.csv",
+        "summary.json",
+        "checkpoint.json",
+        "blocks.json",
+    ] {
+        assert!(d.join(f).exists(), "{f} missing");
+    }
+    // The effective config records the seed and re-validates.
+    let eff = std::fs::read_to_string(d.join("config.toml")).unwrap();
+    assert!(eff.contains("seed = 7"), "{eff}");
+    ok(granseg()
+        .args(["dsmc", "check"])
+        .arg(d.join("config.toml"))
+        .output()
+        .unwrap());
+    // profiles.csv: y, then each field with its error.
+    let csv = std::fs::read_to_string(d.join("profiles.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(header[0], "y");
+    for f in [
+        "n",
+        "n_err",
+        "T",
+        "T_err",
+        "qy",
+        "qy_err",
+        "n0[0]",
+        "T0[0]_err",
+    ] {
+        assert!(header.contains(&f), "{f} not in {header:?}");
+    }
+    assert_eq!(csv.lines().count(), 1 + 24);
+    let s = summary(&d);
+    assert_eq!(s["seed"], 7);
+    assert_eq!(s["engine"], "dsmc");
+    assert!(s["granseg_version"].is_string());
+    assert!(s["warnings"].is_array());
+    // Case II: the wall speeds were found by feedback and are antisymmetric.
+    let w = &s["wall_speeds"];
+    assert_eq!(w["found_by_feedback"], true);
+    let (lo, up) = (w["lower"].as_f64().unwrap(), w["upper"].as_f64().unwrap());
+    assert!(up > 0.0 && lo == -up, "{w}");
+    // Measured values with errors, the theory beside them.
+    let imp = &s["measured"]["impurities"][0];
+    for q in ["Lambda", "chi"] {
+        let e = &imp[q]["dsmc"];
+        assert!(e["value"].as_f64().unwrap().is_finite(), "{q}: {e}");
+        assert!(e["error"].as_f64().unwrap() > 0.0, "{q}: {e}");
+    }
+    assert!(imp["chi"]["theory"]["chi_II"].is_number(), "{imp}");
+    assert!(
+        s["measured"]["shear_rate_a_star"]["dsmc"]["value"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+    let r = &s["run"];
+    assert!(
+        r["collisions"].as_u64().unwrap() > 0 && r["collisions_per_second"].as_f64().unwrap() > 0.0
+    );
+    // A second run into the same directory is refused (input error) unless --force.
+    let out = run(&["--out"], &[&d, &cfg]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn resume_of_a_directory_without_checkpoint_is_an_input_error() {
+    let d = tmpdir("empty");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = run(&["--resume"], &[&d]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no checkpoint.json"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
