@@ -17,7 +17,8 @@
 //! [`crate::gas::units::eta0`] at the gas temperature `T`). The gas rates are those of the first
 //! Sonine approximation with `a2 = 0`:
 //! `zeta* = (d+2)(1-alpha^2)/(4d)`, `nu_eta* = (1+alpha)(2d+3-3 alpha)/(4d)`,
-//! `nu_kappa* = (1+alpha)(11d+16-3(d+8) alpha)/(16d)` (reused from [`crate::gas`]).
+//! `nu_kappa* = (1+alpha)(11d+16-3(d+8) alpha)/(16d)` (reused from [`crate::gas`]); the
+//! impurity's `zeta0*` below is [`crate::impurity::cooling_rate_maxwellian`].
 //! With `s1 = chi/mu` (`= T0 m/(T m0)`), `s = 1 + s1`, `k = (1+alpha0)/(1+mu)` and
 //! `r = ((1+omega)/2)^(d-1)` the impurity rates are
 //! $$ \zeta_0^* = \frac{d+2}{8d}\,r\,\frac{(2s)^{3/2}}{s_1}\,k\Big(\frac{2s_1}{s} - k\Big), $$
@@ -35,6 +36,7 @@
 use crate::error::Result;
 use crate::gas::cooling::cooling_rate;
 use crate::gas::transport::{heat_flux_collision_frequency, shear_viscosity_collision_frequency};
+use crate::impurity::cooling_rate_maxwellian;
 use granseg_core::error::{check_positive, check_restitution};
 use granseg_core::{Dimension, Mechanics};
 use serde::{Deserialize, Serialize};
@@ -97,7 +99,8 @@ impl ImpurityGradRates {
         let pref = r * (2.0 * s).powf(1.5) * k / (8.0 * d);
         Ok(ImpurityGradRates {
             chi,
-            zeta0: (d + 2.0) * pref / s1 * (2.0 * s1 / s - k),
+            // (d+2)/(8d) r (2s)^(3/2)/s1 k (2 s1/s - k): the Maxwellian impurity cooling rate
+            zeta0: cooling_rate_maxwellian(mech, chi)?,
             nu_00: pref / (s * s) * (2.0 * (d + 3.0) * s1 + 2.0 * (d + 2.0) - 3.0 * k * s),
             nu_01: pref / (s * s * s1) * (2.0 * s1 - 3.0 * k * s),
         })
