@@ -54,7 +54,8 @@ use crate::impurity::{
 use granseg_core::error::check_restitution;
 use granseg_core::numerics::{brent, sign_changes};
 use granseg_core::{CoreError, Dimension, Impurity, Mechanics};
-use moments::{GaussianMoments, MOMENTS_D2, MOMENTS_D3};
+pub use moments::GaussianMoments;
+use moments::{MOMENTS_D2, MOMENTS_D3};
 
 /// Sonine approximation of the first-order distributions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -146,6 +147,13 @@ struct ElementSet {
     src_t: [f64; 3],
     src_p: [f64; 3],
     flux: [f64; 3],
+}
+
+/// The Gaussian moments (sources, Fokker-Planck matrix, flux and heat-flux moments) of
+/// dimension `d`; in reduced units (`T = m = 1`) the `src_n0`, `src_t` and `flux` entries are
+/// multiplied by `x = chi/mu`, the Fokker-Planck ones by `-(xi^2/nu)/2 = -zeta0* x/2`.
+pub fn gaussian_moments(d: Dimension) -> &'static GaussianMoments {
+    gaussian(d)
 }
 
 fn gaussian(d: Dimension) -> &'static GaussianMoments {

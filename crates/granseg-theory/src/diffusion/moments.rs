@@ -7,8 +7,9 @@
 //! (`0`: Maxwellian, `1`: coefficient of a cumulant `S2(c^2)` weight).
 #![allow(clippy::excessive_precision)]
 
-/// Gaussian moments of one dimension (all numbers exact rationals).
-pub(crate) struct GaussianMoments {
+/// Gaussian moments of one dimension (all numbers exact rationals; see the module doc
+/// of [`super`] and `docs/derivations/tracer_collision_elements.md`).
+pub struct GaussianMoments {
     /// `sum_a int psi_i^a V_a f0 / x` (density-gradient source over `x`).
     pub src_n0: [[f64; 2]; 3],
     /// `sum_a int psi_i^a V_a T d_T f0 / x` (temperature-gradient source over `x`).

@@ -57,6 +57,41 @@ pub(crate) fn scalar_moments(d: Dimension, x: f64, beta: f64) -> [[f64; 3]; 2] {
     }
 }
 
+/// Closed-form Boltzmann-Lorentz collision elements `R(x, beta)` (the integrals equal
+/// `Omega_d sqrt(1+x)/sqrt(2 pi) R` with `n = n0 = 1`, `sigma_bar = 1`, gas `T = m = 1`,
+/// `x = chi/mu`, `beta = (1+alpha0)/(1+mu)`; `docs/derivations/tracer_collision_elements.md`).
+/// Test functions `psi_i = V0 P_i(c0^2)`, `c0^2 = V0^2/(2x)`, `c^2 = V^2/2`, Sonine polynomials
+/// `P_0 = 1`, `P_1 = (d+2)/2 - c^2`, `P_2 = c^4/2 - (d+4)c^2/2 + (d+2)(d+4)/8`, and
+/// `S2(c^2) = c^4/2 - (d+2)c^2/2 + d(d+2)/8`; `g = v0 - v`, `v0' = v0 - beta (s.g) s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CollisionElements {
+    /// `lorentz[i][j][p]`: `int f0_M(v0) f_M(v) w_p sum_a v0_a P_j(c0^2) [psi_i,a(v0') - psi_i,a(v0)]`
+    /// with the collision kernel; `w_0 = 1`, `w_1 = S2(c0^2)` (trial weight), `w_2 = S2(c^2)`
+    /// (gas partner).
+    pub lorentz: [[[f64; 3]; 3]; 3],
+    /// `thermal_force[i][l][p]`: as `lorentz` with the trial `v_a P_l(c^2)` on the gas;
+    /// `w_0 = 1`, `w_1 = S2(c0^2)` (impurity partner), `w_2 = S2(c^2)` (gas trial weight).
+    pub thermal_force: [[[f64; 3]; 3]; 3],
+    /// `scalar[k][p]`: moments of `|v0|^2` (`k = 0`) and `|v0|^4` (`k = 1`),
+    /// `w_0 = 1`, `w_1 = S2(c0^2)`, `w_2 = S2(c^2)`.
+    pub scalar: [[f64; 3]; 2],
+}
+
+/// Evaluate [`CollisionElements`] at `x = chi/mu > 0` and `beta = (1+alpha0)/(1+mu)`.
+pub fn collision_elements(d: Dimension, x: f64, beta: f64) -> CollisionElements {
+    let mut lorentz = [[[0.0; 3]; 3]; 3];
+    let mut thermal_force = [[[0.0; 3]; 3]; 3];
+    match d {
+        Dimension::Two => elements::vector_d2(x, beta, &mut lorentz, &mut thermal_force),
+        Dimension::Three => elements::vector_d3(x, beta, &mut lorentz, &mut thermal_force),
+    }
+    CollisionElements {
+        lorentz,
+        thermal_force,
+        scalar: scalar_moments(d, x, beta),
+    }
+}
+
 fn check_chi(chi: f64) -> Result<f64> {
     if chi.is_finite() && chi > 0.0 {
         Ok(chi)
