@@ -4,6 +4,7 @@
 use granseg_core::{Dimension, Mechanics};
 use granseg_theory::gas::cooling::ReferenceState;
 use granseg_theory::gas::transport::{CumulantCorrection, thermal_conductivity as ns_lambda};
+use granseg_theory::impurity::temperature_ratio_white_noise;
 use granseg_theory::shear::couette::{CouetteHeatFlux, thermal_conductivity};
 use granseg_theory::shear::impurity::{ImpurityShearState, energy_balance, temperature_ratio};
 use granseg_theory::shear::moments::{GasGradRates, ImpurityGradRates};
@@ -316,16 +317,20 @@ proptest! {
 #[ignore]
 fn report_tables() {
     println!("chi_II, d = 3, alpha = alpha0 = 0.9, omega = 1");
-    println!("  mu      chi_II     P0xx*     P0yy*     P0xy*   residual");
+    println!("  mu      chi_II     P0xx*     P0yy*     P0xy*   residual   chi_I(a2)  chi_I(Maxw)");
     for mu in [0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0] {
-        let s = ImpurityShearState::new(&Mechanics::new(3, 0.9, 0.9, mu, 1.0).unwrap()).unwrap();
+        let mech = Mechanics::new(3, 0.9, 0.9, mu, 1.0).unwrap();
+        let s = ImpurityShearState::new(&mech).unwrap();
+        let chi_i = |c| temperature_ratio_white_noise(&mech, c).unwrap();
         println!(
-            "{mu:6.3} {:10.6} {:9.5} {:9.5} {:9.5} {:9.1e}",
+            "{mu:6.3} {:10.6} {:9.5} {:9.5} {:9.5} {:9.1e} {:10.6} {:10.6}",
             s.chi,
             s.p0_xx,
             s.p0_yy,
             s.p0_xy,
-            s.residual()
+            s.residual(),
+            chi_i(CumulantCorrection::FirstSonine),
+            chi_i(CumulantCorrection::Maxwellian)
         );
     }
     println!("chi_II, d = 3, alpha = 0.9 (Fig. 2b)");
