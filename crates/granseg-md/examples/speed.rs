@@ -2,6 +2,19 @@
 use granseg_md::{Setup, System};
 use std::time::Instant;
 
+/// CPU time of this thread in seconds (Linux `/proc/thread-self/schedstat`),
+/// so that the rate is per core even on a loaded machine.
+fn cpu_seconds() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| {
+            s.split_whitespace()
+                .next()
+                .and_then(|x| x.parse::<f64>().ok())
+        })
+        .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
 fn main() {
     let a: Vec<String> = std::env::args().collect();
     let n: usize = a.get(1).map_or(10_000, |x| x.parse().unwrap());
@@ -13,11 +26,14 @@ fn main() {
     s.run_events(20 * n as u64).unwrap();
     let c0 = *s.counters();
     let t0 = Instant::now();
+    let c0s = cpu_seconds();
     s.run_events(100 * n as u64).unwrap();
-    let el = t0.elapsed().as_secs_f64();
+    let wall = t0.elapsed().as_secs_f64();
+    let el = cpu_seconds() - c0s;
+    println!("wall {wall:.2} s, cpu {el:.2} s");
     let c = *s.counters();
     println!(
-        "N={n} phi={phi} cells={:?} events/s={:.3e} collisions/s={:.3e} stale frac={:.3} crossings/coll={:.3} bytes/particle={:.1}",
+        "N={n} phi={phi} cells={:?} events/cpu-s={:.3e} collisions/cpu-s={:.3e} stale frac={:.3} crossings/coll={:.3} bytes/particle={:.1}",
         s.cells(),
         (c.events() - c0.events()) as f64 / el,
         (c.collisions - c0.collisions) as f64 / el,

@@ -50,6 +50,8 @@ const BND_NONE: u8 = 255;
 const TAG_INIT: u64 = 1;
 const TAG_WALL: u64 = 2;
 const TAG_KICK: u64 = 3;
+/// Particles are renumbered in cell order every `SORT_EVERY * N` events (memory locality).
+const SORT_EVERY: u64 = 20;
 
 /// State of one particle: position at its own time `t`, velocity, event
 /// counter (incremented at every velocity change) and cell index.
@@ -250,6 +252,7 @@ pub struct System<const D: usize> {
     check_events: u64,
     check_time: f64,
     check_coll: u64,
+    next_sort: u64,
 }
 
 /// Integer offsets `{-1, 0, 1}^D`.
@@ -507,11 +510,14 @@ impl<const D: usize> System<D> {
             check_events: 0,
             check_time: 0.0,
             check_coll: 0,
+            next_sort: SORT_EVERY * n as u64,
             p,
             species,
         };
         sys.rebuild_cells();
         sys.rebuild_events();
+        sys.sort_by_cell();
+        sys.next_sort = SORT_EVERY * n as u64;
         Ok(sys)
     }
 
@@ -610,6 +616,29 @@ impl<const D: usize> System<D> {
             self.p[i].count = self.p[i].count.wrapping_add(1);
         }
         self.rebuild_events();
+    }
+
+    /// Change the wall speeds along x (Case II feedback); affects the
+    /// re-emissions from now on. Errors without walls or for non-finite speeds.
+    pub fn set_wall_velocities(&mut self, lower: f64, upper: f64) -> Result<()> {
+        if !lower.is_finite() || !upper.is_finite() {
+            return Err(MdError::out_of_range(
+                "wall velocity",
+                format!("({lower}, {upper})"),
+                "finite",
+            ));
+        }
+        let Some(w) = self.walls.as_mut() else {
+            return Err(MdError::out_of_range(
+                "walls",
+                "absent",
+                "present to set wall speeds",
+            ));
+        };
+        w.lower.velocity = lower;
+        w.upper.velocity = upper;
+        self.setup.walls = Some(*w);
+        Ok(())
     }
 
     /// Bytes of memory held per particle (all per-particle and per-cell arrays).
@@ -962,6 +991,9 @@ impl<const D: usize> System<D> {
             if self.check_events >= self.check_every {
                 self.check_runaway()?;
             }
+            if self.counters.events() >= self.next_sort {
+                self.sort_by_cell();
+            }
         }
     }
 
@@ -994,8 +1026,44 @@ impl<const D: usize> System<D> {
             if self.check_events >= self.check_every {
                 self.check_runaway()?;
             }
+            if self.counters.events() >= self.next_sort {
+                self.sort_by_cell();
+            }
         }
         Ok(())
+    }
+
+    /// Renumber the particles in cell order (neighbours close in memory).
+    /// Predictions stay valid: partners are renumbered with them.
+    fn sort_by_cell(&mut self) {
+        let n = self.p.len();
+        self.next_sort = self.counters.events() + SORT_EVERY * n as u64;
+        let mut perm: Vec<u32> = (0..n as u32).collect();
+        perm.sort_by_key(|&i| self.p[i as usize].cell);
+        let mut inv = vec![0u32; n];
+        for (new, &old) in perm.iter().enumerate() {
+            inv[old as usize] = new as u32;
+        }
+        self.p = perm.iter().map(|&o| self.p[o as usize]).collect();
+        self.species = perm.iter().map(|&o| self.species[o as usize]).collect();
+        self.last = perm.iter().map(|&o| self.last[o as usize]).collect();
+        self.pred = perm
+            .iter()
+            .map(|&o| {
+                let mut pr = self.pred[o as usize];
+                if pr.partner != NONE {
+                    pr.partner = inv[pr.partner as usize];
+                }
+                pr
+            })
+            .collect();
+        self.head.iter_mut().for_each(|h| *h = NONE);
+        for i in (0..n).rev() {
+            let c = self.p[i].cell as usize;
+            self.insert(i, c);
+        }
+        let keys: Vec<f64> = self.pred.iter().map(|p| p.key()).collect();
+        self.heap = EventHeap::build(&keys);
     }
 
     fn check_runaway(&mut self) -> Result<()> {
@@ -1523,6 +1591,8 @@ pub struct State {
     pub wall_events: u64,
     /// Runaway detector state `(events, time, collisions)`.
     pub check: (u64, f64, u64),
+    /// Event count of the next renumbering in cell order.
+    pub next_sort: u64,
 }
 
 impl<const D: usize> System<D> {
@@ -1551,6 +1621,7 @@ impl<const D: usize> System<D> {
             acc: self.acc,
             wall_events: self.wall_events,
             check: (self.check_events, self.check_time, self.check_coll),
+            next_sort: self.next_sort,
         };
         for q in &self.p {
             st.r.extend_from_slice(&q.r);
@@ -1611,6 +1682,7 @@ impl<const D: usize> System<D> {
         sys.acc = st.acc;
         sys.wall_events = st.wall_events;
         (sys.check_events, sys.check_time, sys.check_coll) = st.check;
+        sys.next_sort = st.next_sort;
         let ncell = sys.grid.ncells();
         if st.cell.iter().any(|&c| c as usize >= ncell) {
             return Err(MdError::Checkpoint("cell index out of range".into()));
