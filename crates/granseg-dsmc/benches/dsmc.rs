@@ -28,6 +28,18 @@ fn main() {
                 .map(|r| r.collisions_per_s)
                 .fold(f64::INFINITY, f64::min);
             let bm = rs.iter().map(|r| r.moves_per_s).fold(0.0, f64::max);
+            let bc = rs
+                .iter()
+                .map(|r| r.collisions_per_cpu_s)
+                .fold(0.0, f64::max);
+            let wc = rs
+                .iter()
+                .map(|r| r.collisions_per_cpu_s)
+                .fold(f64::INFINITY, f64::min);
+            let bmc = rs.iter().map(|r| r.moves_per_cpu_s).fold(0.0, f64::max);
+            println!(
+                "N = {n:>8}  threads = {threads}  collisions per CPU-s best {bc:.3e} (worst {wc:.3e})  moves per CPU-s best {bmc:.3e}"
+            );
             println!(
                 "N = {n:>8}  threads = {threads}  collisions/s best {best:.3e} (worst {worst:.3e})  per core {:.3e}  moves/s best {bm:.3e}  acceptance {:.3}  bytes/particle {:.1}",
                 best / threads as f64,

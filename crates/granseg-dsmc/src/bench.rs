@@ -33,8 +33,15 @@ pub struct BenchResult {
     pub collisions_per_s: f64,
     /// Particle moves per wall-clock second.
     pub moves_per_s: f64,
-    /// Collisions per second per thread.
+    /// Collisions per second per thread (wall clock).
     pub collisions_per_s_per_core: f64,
+    /// Process CPU seconds (user + system) of the timed steps.
+    pub cpu_seconds: f64,
+    /// Collisions per CPU-second (the machine is shared: this is the figure
+    /// that does not depend on how much of a core the process got).
+    pub collisions_per_cpu_s: f64,
+    /// Particle moves per CPU-second.
+    pub moves_per_cpu_s: f64,
     /// Accepted fraction of candidate pairs.
     pub acceptance: f64,
     /// Heap bytes per particle held by the engine.
@@ -60,9 +67,11 @@ pub fn run(
     let mut sim = Dsmc::new(&cfg, seed)?;
     pool.install(|| sim.advance(warmup));
     let t0 = sim.totals();
+    let c0 = cpu_seconds();
     let start = Instant::now();
     pool.install(|| sim.advance(steps));
     let seconds = start.elapsed().as_secs_f64();
+    let cpu = (cpu_seconds() - c0).max(1e-9);
     let t1 = sim.totals();
     let coll = (t1.collisions - t0.collisions) as f64;
     let moves = (t1.moves - t0.moves) as f64;
@@ -75,7 +84,35 @@ pub fn run(
         collisions_per_s: coll / seconds,
         moves_per_s: moves / seconds,
         collisions_per_s_per_core: coll / seconds / threads as f64,
+        cpu_seconds: cpu,
+        collisions_per_cpu_s: coll / cpu,
+        moves_per_cpu_s: moves / cpu,
         acceptance: coll / cand.max(1.0),
         bytes_per_particle: sim.bytes_per_particle(),
     })
+}
+
+/// CPU time (user + system) of this process in seconds, from `/proc/self/stat`
+/// (clock ticks of 1/100 s); 0 where unavailable.
+pub fn cpu_seconds() -> f64 {
+    let Ok(s) = std::fs::read_to_string("/proc/self/stat") else {
+        return 0.0;
+    };
+    // fields after the command name (which is in parentheses)
+    let Some(rest) = s.rsplit(')').next() else {
+        return 0.0;
+    };
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    // rest starts at field 3 (state); utime is field 14, stime 15
+    let ut: f64 = f.get(11).and_then(|x| x.parse().ok()).unwrap_or(0.0);
+    let st: f64 = f.get(12).and_then(|x| x.parse().ok()).unwrap_or(0.0);
+    (ut + st) / 100.0
+}
+
+/// Current load average (1 min), for reporting.
+pub fn load_average() -> f64 {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|x| x.parse().ok()))
+        .unwrap_or(f64::NAN)
 }

@@ -14,7 +14,7 @@
 use crate::collide::{CellOut, CellParams, SpeciesKernel, collide_cell, kick_gas, kick_test};
 use crate::config::{Derived, DriveKind, DsmcConfig, WallKind, XiSource};
 use crate::error::{DsmcError, Result};
-use crate::particles::{Grid, Particles, Wall, split_at_bounds};
+use crate::particles::{Grid, Particles, SortPlan, Wall, split_at_bounds};
 use crate::sums::{
     self, FieldScale, Sums, add_gas_moments, add_imp_moments, gas_stride, imp_stride, rate_stride,
 };
@@ -152,7 +152,9 @@ const PURPOSE_INIT: u64 = 7;
 
 struct BlockSlices<'a, const D: usize> {
     b: usize,
+    gas_y: &'a mut [f64],
     gas: &'a mut [[f64; D]],
+    imp_y: Vec<&'a mut [f64]>,
     imp: Vec<&'a mut [[f64; D]]>,
     gmax: &'a mut [f64],
     gmax0: &'a mut [f64],
@@ -377,18 +379,25 @@ impl<const D: usize> Engine<D> {
     pub fn step(&mut self) {
         let dt = self.dv.dt;
         let step = self.step;
-        let hits = self
+        let (gplan, hits) = self
             .gas
-            .stream_and_sort(&self.grid, dt, &self.walls, self.seed, step, 0);
+            .stream_count(&self.grid, dt, &self.walls, self.seed, step, 0);
         self.totals.wall_hits += hits;
         self.totals.moves += self.gas.len() as u64;
+        let mut iplans = Vec::with_capacity(self.imp.len());
         for (k, p) in self.imp.iter_mut().enumerate() {
-            self.totals.wall_hits +=
-                p.stream_and_sort(&self.grid, dt, &self.walls, self.seed, step, 1 + k as u64);
+            let (plan, hits) =
+                p.stream_count(&self.grid, dt, &self.walls, self.seed, step, 1 + k as u64);
+            self.totals.wall_hits += hits;
             self.totals.moves += p.len() as u64;
+            iplans.push(plan);
         }
         let sample_now = step.is_multiple_of(self.cfg.sampling.sample_every);
-        let bt = self.collide_all(sample_now);
+        let bt = self.scatter_and_collide(sample_now, &gplan, &iplans);
+        self.gas.finish_sort(gplan);
+        for (p, plan) in self.imp.iter_mut().zip(iplans) {
+            p.finish_sort(plan);
+        }
         self.totals.collisions += bt.gas.collisions;
         self.totals.candidates += bt.gas.candidates;
         self.totals.violations += bt.gas.violations;
@@ -410,7 +419,12 @@ impl<const D: usize> Engine<D> {
         }
     }
 
-    fn collide_all(&mut self, sample_now: bool) -> BlockTotals {
+    fn scatter_and_collide(
+        &mut self,
+        sample_now: bool,
+        gplan: &SortPlan,
+        iplans: &[SortPlan],
+    ) -> BlockTotals {
         let ns = self.species.len();
         let nb = self.grid.blocks();
         let gs = gas_stride(D);
@@ -418,21 +432,22 @@ impl<const D: usize> Engine<D> {
         let rs = rate_stride(ns);
         let cb: Vec<usize> = self.grid.block_start.clone();
         let scaled = |m: usize| cb.iter().map(|&c| c * m).collect::<Vec<usize>>();
-        let gas_bounds = self.gas.block_bounds(&self.grid);
-        let gas_off = self.gas.off.clone();
-        let imp_bounds: Vec<Vec<usize>> = self
-            .imp
-            .iter()
-            .map(|p| p.block_bounds(&self.grid))
-            .collect();
-        let imp_off: Vec<Vec<usize>> = self.imp.iter().map(|p| p.off.clone()).collect();
-        let mut gas_ch = split_at_bounds(&mut self.gas.v, &gas_bounds).into_iter();
-        let mut imp_ch: Vec<std::vec::IntoIter<&mut [[f64; D]]>> = self
-            .imp
-            .iter_mut()
-            .zip(&imp_bounds)
-            .map(|(p, b)| split_at_bounds(&mut p.v, b).into_iter())
-            .collect();
+        let gas_bounds = &gplan.new_bounds;
+        let gas_off = &gplan.new_off;
+        let imp_bounds: Vec<&[usize]> = iplans.iter().map(|p| &p.new_bounds[..]).collect();
+        let imp_off: Vec<&[usize]> = iplans.iter().map(|p| &p.new_off[..]).collect();
+        let (gsrc, gy2, gv2) = self.gas.scatter_parts();
+        let mut gas_ych = split_at_bounds(gy2, gas_bounds).into_iter();
+        let mut gas_ch = split_at_bounds(gv2, gas_bounds).into_iter();
+        let mut isrc = Vec::with_capacity(iplans.len());
+        let mut imp_ych = Vec::with_capacity(iplans.len());
+        let mut imp_ch = Vec::with_capacity(iplans.len());
+        for (p, plan) in self.imp.iter_mut().zip(iplans) {
+            let (src, y2, v2) = p.scatter_parts();
+            isrc.push(src);
+            imp_ych.push(split_at_bounds(y2, &plan.new_bounds).into_iter());
+            imp_ch.push(split_at_bounds(v2, &plan.new_bounds).into_iter());
+        }
         let mut gmax = split_at_bounds(&mut self.gmax, &cb).into_iter();
         let mut gmax0 = split_at_bounds(&mut self.gmax0, &scaled(ns)).into_iter();
         let mut ema_n = split_at_bounds(&mut self.ema_n, &cb).into_iter();
@@ -448,7 +463,12 @@ impl<const D: usize> Engine<D> {
         for b in 0..nb {
             work.push(BlockSlices {
                 b,
+                gas_y: gas_ych.next().unwrap_or_default(),
                 gas: gas_ch.next().unwrap_or_default(),
+                imp_y: imp_ych
+                    .iter_mut()
+                    .map(|it| it.next().unwrap_or_default())
+                    .collect(),
                 imp: imp_ch
                     .iter_mut()
                     .map(|it| it.next().unwrap_or_default())
@@ -488,18 +508,26 @@ impl<const D: usize> Engine<D> {
             sampling: self.sampling,
         };
         let species = &self.species;
-        let block_start = &self.grid.block_start;
+        let grid = &self.grid;
+        let gsrc = &gsrc;
+        let isrc = &isrc;
+        let imp_bounds = &imp_bounds;
+        let imp_off = &imp_off;
         let results: Vec<BlockTotals> = work
             .into_par_iter()
-            .map(|w| {
+            .map(|mut w| {
+                gsrc.scatter_block(grid, gplan, w.b, w.gas_y, w.gas);
+                for (k, src) in isrc.iter().enumerate() {
+                    src.scatter_block(grid, &iplans[k], w.b, &mut *w.imp_y[k], &mut *w.imp[k]);
+                }
                 process_block(
                     &ctx,
                     species,
-                    block_start,
-                    &gas_bounds,
-                    &gas_off,
-                    &imp_bounds,
-                    &imp_off,
+                    &grid.block_start,
+                    gas_bounds,
+                    gas_off,
+                    imp_bounds,
+                    imp_off,
                     w,
                 )
             })
@@ -817,8 +845,8 @@ fn process_block<const D: usize>(
     block_start: &[usize],
     gas_bounds: &[usize],
     gas_off: &[usize],
-    imp_bounds: &[Vec<usize>],
-    imp_off: &[Vec<usize>],
+    imp_bounds: &[&[usize]],
+    imp_off: &[&[usize]],
     mut w: BlockSlices<'_, D>,
 ) -> BlockTotals {
     let ns = species.len();

@@ -234,11 +234,11 @@ impl<const D: usize> Particles<D> {
             + self.off.capacity() * 8
     }
 
-    /// Free flight over `dt` (walls included), then counting sort by cell.
-    /// Random streams for wall re-emission: `(seed, step, block, 1000 + set)`.
-    /// Returns the number of wall hits.
+    /// Free flight over `dt` (walls included) and the counting-sort plan
+    /// (phases A and B). Random streams for wall re-emission:
+    /// `(seed, step, block, 1000 + set)`. Returns the plan and the wall hits.
     #[allow(clippy::too_many_arguments)]
-    pub fn stream_and_sort(
+    pub fn stream_count(
         &mut self,
         grid: &Grid,
         dt: f64,
@@ -246,7 +246,7 @@ impl<const D: usize> Particles<D> {
         seed: u64,
         step: u64,
         set: u64,
-    ) -> u64 {
+    ) -> (SortPlan, u64) {
         let nc = grid.cells;
         let nb = grid.blocks();
         let bounds = self.block_bounds(grid);
@@ -307,58 +307,134 @@ impl<const D: usize> Particles<D> {
                 pos += self.counts[b * nc + c] as usize;
             }
         }
-        // Phase C: scatter into the second buffers, parallel over destination blocks.
         let new_bounds: Vec<usize> = grid.block_start.iter().map(|&c| new_off[c]).collect();
-        {
-            let y2 = split_at_bounds(&mut self.y2, &new_bounds);
-            let v2 = split_at_bounds(&mut self.v2, &new_bounds);
-            let (y, v, cell, leavers) = (&self.y, &self.v, &self.cell, &self.leavers);
-            let start = &start;
-            y2.into_par_iter()
-                .zip(v2)
-                .enumerate()
-                .for_each(|(bd, (oy, ov))| {
-                    let (c0, c1) = (grid.block_start[bd], grid.block_start[bd + 1]);
-                    let ncb = c1 - c0;
-                    let base = new_off[c0];
-                    let mut cur = vec![0u32; nb * ncb];
-                    for b in 0..nb {
-                        for c in c0..c1 {
-                            cur[b * ncb + c - c0] = start[b * nc + c] - base as u32;
-                        }
-                    }
-                    // stayers of the own source block
-                    {
-                        let cur = &mut cur[bd * ncb..(bd + 1) * ncb];
-                        for i in bounds[bd]..bounds[bd + 1] {
-                            let c = cell[i] as usize;
-                            if c >= c0 && c < c1 {
-                                let p = &mut cur[c - c0];
-                                oy[*p as usize] = y[i];
-                                ov[*p as usize] = v[i];
-                                *p += 1;
-                            }
-                        }
-                    }
-                    for (b, lv) in leavers.iter().enumerate() {
-                        if b == bd {
-                            continue;
-                        }
-                        let cur = &mut cur[b * ncb..(b + 1) * ncb];
-                        for &i in &lv[bd] {
-                            let i = i as usize;
-                            let c = cell[i] as usize;
-                            let p = &mut cur[c - c0];
-                            oy[*p as usize] = y[i];
-                            ov[*p as usize] = v[i];
-                            *p += 1;
-                        }
-                    }
-                });
-        }
+        (
+            SortPlan {
+                new_off,
+                start,
+                new_bounds,
+                old_bounds: bounds,
+            },
+            hits.iter().sum(),
+        )
+    }
+
+    /// Sources for the scatter (shared) and the output buffers (to be split by block).
+    pub fn scatter_parts(&mut self) -> (ScatterSrc<'_, D>, &mut [f64], &mut [[f64; D]]) {
+        (
+            ScatterSrc {
+                y: &self.y,
+                v: &self.v,
+                cell: &self.cell,
+                leavers: &self.leavers,
+            },
+            &mut self.y2,
+            &mut self.v2,
+        )
+    }
+
+    /// After every block was scattered: the second buffers become the particles.
+    pub fn finish_sort(&mut self, plan: SortPlan) {
         std::mem::swap(&mut self.y, &mut self.y2);
         std::mem::swap(&mut self.v, &mut self.v2);
-        self.off = new_off;
-        hits.iter().sum()
+        self.off = plan.new_off;
+    }
+
+    /// Free flight and complete sort (serial use, tests).
+    #[allow(dead_code)]
+    pub fn stream_and_sort(
+        &mut self,
+        grid: &Grid,
+        dt: f64,
+        walls: &[Wall; 2],
+        seed: u64,
+        step: u64,
+        set: u64,
+    ) -> u64 {
+        let (plan, hits) = self.stream_count(grid, dt, walls, seed, step, set);
+        {
+            let (src, y2, v2) = self.scatter_parts();
+            let y2 = split_at_bounds(y2, &plan.new_bounds);
+            let v2 = split_at_bounds(v2, &plan.new_bounds);
+            for (bd, (oy, ov)) in y2.into_iter().zip(v2).enumerate() {
+                src.scatter_block(grid, &plan, bd, oy, ov);
+            }
+        }
+        self.finish_sort(plan);
+        hits
+    }
+}
+
+/// The counting-sort plan of one step.
+#[derive(Debug, Clone)]
+pub(crate) struct SortPlan {
+    /// New cell offsets.
+    pub new_off: Vec<usize>,
+    /// First slot of (source block, cell), `blocks x cells`.
+    start: Vec<u32>,
+    /// New particle bounds of the blocks.
+    pub new_bounds: Vec<usize>,
+    /// Old particle bounds of the blocks.
+    old_bounds: Vec<usize>,
+}
+
+/// Read-only view of the streamed particles for the scatter.
+pub(crate) struct ScatterSrc<'a, const D: usize> {
+    y: &'a [f64],
+    v: &'a [[f64; D]],
+    cell: &'a [u32],
+    leavers: &'a [Vec<Vec<u32>>],
+}
+
+impl<const D: usize> ScatterSrc<'_, D> {
+    /// Scatter the particles whose new cell is in destination block `bd` into
+    /// `oy`, `ov` (that block's part of the output): stayers of source block
+    /// `bd` in order, then the leavers of the other source blocks.
+    pub fn scatter_block(
+        &self,
+        grid: &Grid,
+        plan: &SortPlan,
+        bd: usize,
+        oy: &mut [f64],
+        ov: &mut [[f64; D]],
+    ) {
+        let nc = grid.cells;
+        let nb = grid.blocks();
+        let (c0, c1) = (grid.block_start[bd], grid.block_start[bd + 1]);
+        let ncb = c1 - c0;
+        let base = plan.new_off[c0] as u32;
+        let mut cur = vec![0u32; nb * ncb];
+        for b in 0..nb {
+            for c in c0..c1 {
+                cur[b * ncb + c - c0] = plan.start[b * nc + c] - base;
+            }
+        }
+        let (y, v, cell) = (self.y, self.v, self.cell);
+        {
+            let cur = &mut cur[bd * ncb..(bd + 1) * ncb];
+            for i in plan.old_bounds[bd]..plan.old_bounds[bd + 1] {
+                let c = cell[i] as usize;
+                if c >= c0 && c < c1 {
+                    let p = &mut cur[c - c0];
+                    oy[*p as usize] = y[i];
+                    ov[*p as usize] = v[i];
+                    *p += 1;
+                }
+            }
+        }
+        for (b, lv) in self.leavers.iter().enumerate() {
+            if b == bd {
+                continue;
+            }
+            let cur = &mut cur[b * ncb..(b + 1) * ncb];
+            for &i in &lv[bd] {
+                let i = i as usize;
+                let c = cell[i] as usize;
+                let p = &mut cur[c - c0];
+                oy[*p as usize] = y[i];
+                ov[*p as usize] = v[i];
+                *p += 1;
+            }
+        }
     }
 }
