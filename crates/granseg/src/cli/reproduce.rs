@@ -1,15 +1,166 @@
-//! `granseg reproduce` (being written).
+//! `granseg reproduce <figure>... | all --budget quick|paper [--jobs N] [--out DIR]`:
+//! redraw the paper's figures from fresh runs (theory + simulations of the recipes),
+//! with `<figure>.svg`, `<figure>.png`, `<figure>.csv`, `report.md` and `report.html`
+//! in the output directory. Finished runs are cached under `<out>/runs/` by the hash of
+//! their effective config: a rerun skips them, an interrupted reproduction resumes.
+
+use crate::recipes::driver::{self, ReproduceOptions};
+use crate::recipes::engine::engine_for;
+use crate::recipes::sweep::fmt_duration;
+use crate::recipes::{Budget, Recipe};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
 
 /// Arguments of `granseg reproduce`.
-#[derive(clap::Args)]
+#[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Remaining arguments (placeholder).
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// Figures to reproduce (fig2a, fig2b, fig3, fig4, fig5, lambda_dilute) or `all`.
+    #[arg(required = true)]
+    pub figures: Vec<String>,
+    /// Run sizes: `quick` (all figures in minutes) or `paper` (paper-quality error bars).
+    #[arg(long, value_enum, default_value = "quick")]
+    pub budget: Budget,
+    /// Runs executed in parallel.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+    /// Output directory.
+    #[arg(long, default_value = "granseg-reproduce")]
+    pub out: PathBuf,
+    /// Run cache directory (default `<out>/runs`).
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+    /// Directory of recipe files (default: `./recipes` if it exists, else the built-in copies).
+    #[arg(long)]
+    pub recipes: Option<PathBuf>,
+    /// Theory only: skip the simulations.
+    #[arg(long)]
+    pub theory_only: bool,
+    /// Print the plan and the expected time, run nothing.
+    #[arg(long)]
+    pub dry_run: bool,
+}
+
+/// The recipes named on the command line.
+pub fn select(all: Vec<Recipe>, names: &[String]) -> anyhow::Result<Vec<Recipe>> {
+    if names.iter().any(|n| n == "all") {
+        return Ok(all);
+    }
+    let mut out = Vec::new();
+    for n in names {
+        match all.iter().find(|r| &r.name == n) {
+            Some(r) => out.push(r.clone()),
+            None => {
+                return Err(crate::input_error(format!(
+                    "unknown figure `{n}`: valid are {} or all",
+                    all.iter()
+                        .map(|r| r.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Load the recipes: `--recipes DIR`, else `./recipes`, else the built-in copies.
+pub fn load_recipes(dir: Option<&PathBuf>) -> anyhow::Result<Vec<Recipe>> {
+    let local = PathBuf::from("recipes");
+    let dir = dir
+        .cloned()
+        .or_else(|| (local.is_dir() && local.join("fig2a.toml").exists()).then_some(local));
+    match dir {
+        Some(d) => crate::recipes::load_dir(&d).map_err(crate::input_error),
+        None => driver::builtin_recipes().map_err(crate::input_error),
+    }
+}
+
+/// Print the plan: runs per recipe, total cost and the expected time.
+pub fn print_plan(
+    recipes: &[Recipe],
+    budget: Budget,
+    jobs: usize,
+    cache: &std::path::Path,
+) -> anyhow::Result<()> {
+    let runs = driver::all_runs(recipes, budget)?;
+    let mut ids = std::collections::BTreeSet::new();
+    let (mut cost, mut todo) = (0.0, 0usize);
+    for r in &runs {
+        if !ids.insert(r.id.clone()) {
+            continue;
+        }
+        if crate::recipes::sweep::cached_summary(&cache.join(&r.id)).is_none() {
+            todo += 1;
+            cost += engine_for(&r.engine).map_or(1.0, |e| e.cost(&r.config));
+        }
+    }
+    let (rate, basis) = match driver::measured_rate(cache) {
+        Some((rate, n)) => (rate, format!("measured on {n} earlier run(s)")),
+        None => (
+            driver::ASSUMED_RATE,
+            "assumed, no run timed yet".to_string(),
+        ),
+    };
+    let secs = cost / rate / (jobs.max(1).min(todo.max(1)) as f64);
+    eprintln!(
+        "plan: {} recipe(s), {} distinct run(s), {} to run; budget {}; expected time {} \
+         ({:.2e} particle-mean-free-times at {:.2e}/s per job, {basis})",
+        recipes.len(),
+        ids.len(),
+        todo,
+        budget.name(),
+        fmt_duration(secs),
+        cost,
+        rate
+    );
+    Ok(())
+}
+
+/// The engines by name.
+pub fn engines() -> BTreeMap<String, Box<dyn crate::recipes::engine::Engine>> {
+    crate::recipes::engine::ENGINES
+        .iter()
+        .filter_map(|n| engine_for(n).map(|e| (n.to_string(), e)))
+        .collect()
 }
 
 /// Run `granseg reproduce`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let _ = args.rest;
-    Err(crate::input_error("granseg reproduce: not implemented yet"))
+    if args.jobs == 0 {
+        return Err(crate::input_error("--jobs = 0: must be at least 1"));
+    }
+    let recipes = select(load_recipes(args.recipes.as_ref())?, &args.figures)?;
+    let cache = args.cache.clone().unwrap_or_else(|| args.out.join("runs"));
+    if !args.theory_only {
+        print_plan(&recipes, args.budget, args.jobs, &cache)?;
+    }
+    if args.dry_run {
+        return Ok(());
+    }
+    let opts = ReproduceOptions {
+        budget: args.budget,
+        jobs: args.jobs,
+        out: args.out.clone(),
+        cache,
+        theory_only: args.theory_only,
+        quiet: false,
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+    };
+    let rep = driver::reproduce(&recipes, &engines(), &opts)?;
+    for (fd, files) in &rep.figures {
+        println!(
+            "{}: {}, {}, {}",
+            fd.recipe.name,
+            files.svg.display(),
+            files.png.display(),
+            files.csv.display()
+        );
+    }
+    println!(
+        "report: {} and {} ({})",
+        rep.report_md.display(),
+        rep.report_html.display(),
+        fmt_duration(rep.seconds)
+    );
+    Ok(())
 }

@@ -1,15 +1,70 @@
-//! `granseg sweep` (being written).
+//! `granseg sweep sweep.toml [--budget quick|paper] [--jobs N] [--out DIR]`: a user-defined
+//! grid of runs in the recipe format (`recipes/*.toml`, see `granseg::recipes`), with the
+//! same run cache, figures, CSV and report as `granseg reproduce`.
+
+use crate::recipes::driver::{self, ReproduceOptions};
+use crate::recipes::sweep::fmt_duration;
+use crate::recipes::{Budget, Recipe};
+use std::path::PathBuf;
 
 /// Arguments of `granseg sweep`.
-#[derive(clap::Args)]
+#[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Remaining arguments (placeholder).
-    #[arg(trailing_var_arg = true, allow_hyphen_values = true)]
-    rest: Vec<String>,
+    /// The sweep file (recipe format, version = 1).
+    pub file: PathBuf,
+    /// Which budget table of the file to apply.
+    #[arg(long, value_enum, default_value = "quick")]
+    pub budget: Budget,
+    /// Runs executed in parallel.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+    /// Output directory.
+    #[arg(long, default_value = "granseg-sweep")]
+    pub out: PathBuf,
+    /// Run cache directory (default `<out>/runs`).
+    #[arg(long)]
+    pub cache: Option<PathBuf>,
+    /// Print the plan and the expected time, run nothing.
+    #[arg(long)]
+    pub dry_run: bool,
 }
 
 /// Run `granseg sweep`.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let _ = args.rest;
-    Err(crate::input_error("granseg sweep: not implemented yet"))
+    if args.jobs == 0 {
+        return Err(crate::input_error("--jobs = 0: must be at least 1"));
+    }
+    let recipe = Recipe::load(&args.file).map_err(crate::input_error)?;
+    let cache = args.cache.clone().unwrap_or_else(|| args.out.join("runs"));
+    let recipes = vec![recipe];
+    super::reproduce::print_plan(&recipes, args.budget, args.jobs, &cache)?;
+    if args.dry_run {
+        return Ok(());
+    }
+    let opts = ReproduceOptions {
+        budget: args.budget,
+        jobs: args.jobs,
+        out: args.out.clone(),
+        cache,
+        theory_only: false,
+        quiet: false,
+        command: std::env::args().collect::<Vec<_>>().join(" "),
+    };
+    let rep = driver::reproduce(&recipes, &super::reproduce::engines(), &opts)?;
+    for (fd, files) in &rep.figures {
+        println!(
+            "{}: {}, {}, {}",
+            fd.recipe.name,
+            files.svg.display(),
+            files.png.display(),
+            files.csv.display()
+        );
+    }
+    println!(
+        "report: {} and {} ({})",
+        rep.report_md.display(),
+        rep.report_html.display(),
+        fmt_duration(rep.seconds)
+    );
+    Ok(())
 }

@@ -526,12 +526,13 @@ fn ticks(scale: Scale, lo: f64, hi: f64, given: Option<&[f64]>) -> (Vec<f64>, Ve
     }
 }
 
-/// Tick label: short, without trailing zeros; powers of two below 1 as fractions.
-fn tick_label(v: f64) -> String {
+/// Tick label: short, without trailing zeros; on a log axis powers of two below 1 as
+/// fractions.
+fn tick_label(v: f64, log: bool) -> String {
     if v == 0.0 {
         return "0".into();
     }
-    for k in 1..=6 {
+    for k in (1..=6).filter(|_| log) {
         let d = (1u32 << k) as f64;
         if (v * d - 1.0).abs() < 1e-9 {
             return format!("1/{}", 1u32 << k);
@@ -575,8 +576,11 @@ where
         .build_cartesian_2d(xs, ys)
         .map_err(draw_err)?;
     let (xlo, xhi) = (chart.x_range().start, chart.x_range().end);
+    let (xlog, ylog) = (fig.x.scale == Scale::Log, fig.y.scale == Scale::Log);
     let (ylo, yhi) = (chart.y_range().start, chart.y_range().end);
     {
+        let xfmt = |v: &f64| tick_label(*v, xlog);
+        let yfmt = |v: &f64| tick_label(*v, ylog);
         let mut mesh = chart.configure_mesh();
         mesh.x_desc(fig.x.label.as_str())
             .y_desc(fig.y.label.as_str())
@@ -584,8 +588,8 @@ where
             .label_style((FAMILY, 15))
             .light_line_style(RGBColor(235, 235, 235))
             .bold_line_style(RGBColor(215, 215, 215))
-            .x_label_formatter(&|v| tick_label(*v))
-            .y_label_formatter(&|v| tick_label(*v));
+            .x_label_formatter(&xfmt)
+            .y_label_formatter(&yfmt);
         mesh.draw().map_err(draw_err)?;
     }
     // Theory lines, clipped to the plot range by splitting at non-finite points.
@@ -829,8 +833,9 @@ mod tests {
 
     #[test]
     fn tick_labels() {
-        assert_eq!(tick_label(0.125), "1/8");
-        assert_eq!(tick_label(2.0), "2");
-        assert_eq!(tick_label(0.75), "0.75");
+        assert_eq!(tick_label(0.125, true), "1/8");
+        assert_eq!(tick_label(0.125, false), "0.125");
+        assert_eq!(tick_label(2.0, true), "2");
+        assert_eq!(tick_label(0.75, false), "0.75");
     }
 }

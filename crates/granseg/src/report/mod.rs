@@ -1,1 +1,859 @@
 //! Reports (`report.md`, self-contained `report.html`) comparing theory and simulation.
+//!
+//! [`build`] turns a recipe and the outcomes of its runs into [`FigureData`]: the
+//! [`Figure`] (theory lines, simulation symbols with error bars), the rows of the CSV
+//! behind it and the comparison table (parameters, theory values, simulation value with
+//! error, deviation in percent and in error bars). [`write_figure`] writes
+//! `<name>.svg`, `<name>.png` and `<name>.csv`; [`write_report`] writes `report.md` and
+//! `report.html` (PNG embedded as base64: one file, no external references).
+//!
+//! Deviation of a simulation value `s +- e` from a theory value `t`:
+//! `100 (s - t)/|t|` percent and `(s - t)/e` error bars.
+
+use crate::figures::{Axis, DataPoint, Figure, Line, Points, Rgb};
+use crate::recipes::engine::{Measurement, measurement};
+use crate::recipes::sweep::RunOutcome;
+use crate::recipes::{Budget, PlotKind, Recipe, RunSpec, SimulationSeries, as_f64, expand, theory};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// A simulation point before plotting: x, theory parameters, measurement, run id.
+type RawPoint = (
+    f64,
+    BTreeMap<String, toml::Value>,
+    Result<Measurement, String>,
+    String,
+);
+
+/// One row of the CSV behind a figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CsvRow {
+    /// Legend label of the series.
+    pub series: String,
+    /// `theory` or `simulation`.
+    pub kind: &'static str,
+    /// Abscissa.
+    pub x: f64,
+    /// Ordinate.
+    pub y: f64,
+    /// Error of `y` (empty for theory).
+    pub y_err: Option<f64>,
+    /// Error of `x` (zero crossings).
+    pub x_err: Option<f64>,
+    /// Run id (simulation) or empty.
+    pub run: String,
+}
+
+/// A theory value beside a simulation value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// Theory quantity.
+    pub quantity: String,
+    /// Its value, or why it is missing.
+    pub theory: Result<f64, String>,
+}
+
+impl Comparison {
+    /// Deviation of `sim` from the theory value: (percent, error bars).
+    pub fn deviation(&self, sim: &Measurement) -> Option<(f64, f64)> {
+        let t = *self.theory.as_ref().ok()?;
+        let pct = if t != 0.0 {
+            100.0 * (sim.value - t) / t.abs()
+        } else {
+            f64::NAN
+        };
+        let bars = if sim.error > 0.0 {
+            (sim.value - t) / sim.error
+        } else {
+            f64::NAN
+        };
+        Some((pct, bars))
+    }
+}
+
+/// One row of a figure's comparison table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TableRow {
+    /// Series label.
+    pub series: String,
+    /// The point's parameters (`mu = 2, omega = 1, ...`).
+    pub params: String,
+    /// The measured quantity.
+    pub quantity: String,
+    /// The simulation value, or why it is missing.
+    pub sim: Result<Measurement, String>,
+    /// Theory values beside it.
+    pub theory: Vec<Comparison>,
+    /// Run id.
+    pub run: String,
+}
+
+/// Everything drawn and tabulated for one recipe.
+#[derive(Debug, Clone)]
+pub struct FigureData {
+    /// The recipe.
+    pub recipe: Recipe,
+    /// The figure.
+    pub figure: Figure,
+    /// The data behind it.
+    pub csv: Vec<CsvRow>,
+    /// The comparison table.
+    pub table: Vec<TableRow>,
+    /// Notes (placeholders, failed runs, missing values).
+    pub notes: Vec<String>,
+}
+
+fn fmt_params(p: &BTreeMap<String, toml::Value>) -> String {
+    p.iter()
+        .map(|(k, v)| match v {
+            toml::Value::String(s) => format!("{k} = {s}"),
+            _ => match as_f64(v) {
+                Some(x) => format!("{k} = {}", fmt_param(k, x)),
+                None => format!("{k} = {v}"),
+            },
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// A parameter value: fractions `1/2^k` for `mu` and `omega`, else the shortest decimal.
+fn fmt_param(k: &str, x: f64) -> String {
+    if k == "mu" || k == "omega" {
+        for j in 1..=6 {
+            if (x * (1u32 << j) as f64 - 1.0).abs() < 1e-12 {
+                return format!("1/{}", 1u32 << j);
+            }
+        }
+    }
+    let s = format!("{x}");
+    if s.len() > 8 { fmt_num(x) } else { s }
+}
+
+/// A number for tables: 4 significant digits, powers of two below one as fractions.
+pub fn fmt_num(x: f64) -> String {
+    if !x.is_finite() {
+        return "–".into();
+    }
+    for k in 1..=6 {
+        let d = (1u32 << k) as f64;
+        if (x * d - 1.0).abs() < 1e-12 {
+            return format!("1/{}", 1u32 << k);
+        }
+    }
+    if x == x.round() && x.abs() < 1e6 {
+        return format!("{}", x as i64);
+    }
+    let a = x.abs();
+    if !(1e-3..1e5).contains(&a) {
+        format!("{x:.3e}")
+    } else {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.digits$}")
+    }
+}
+
+/// Theory parameters of a simulation point: the series', the run's, the species'.
+fn point_params(
+    series: &SimulationSeries,
+    run: &RunSpec,
+    species: Option<usize>,
+) -> BTreeMap<String, toml::Value> {
+    let mut p = series.params.clone();
+    p.extend(run.params.clone());
+    if let Some(i) = species
+        && let Some(sp) = run.species.get(i)
+    {
+        p.extend(sp.clone());
+    }
+    p
+}
+
+/// Build the figure, CSV rows and table of `recipe` from the run outcomes (by run id).
+pub fn build(
+    recipe: &Recipe,
+    budget: Budget,
+    outcomes: &BTreeMap<String, RunOutcome>,
+) -> FigureData {
+    let axis = |a: &crate::recipes::AxisSpec| Axis {
+        label: a.label.clone(),
+        scale: a.scale,
+        range: a.range.map(|[l, h]| (l, h)),
+        ticks: a.ticks.clone(),
+    };
+    let mut fig = Figure::new(recipe.title.clone(), axis(&recipe.x), axis(&recipe.y));
+    fig.legend = recipe.legend;
+    let mut csv = Vec::new();
+    let mut table = Vec::new();
+    let mut notes = Vec::new();
+    // Theory curves.
+    for c in &recipe.theory {
+        let mut pts = Vec::new();
+        let mut missing: Option<String> = None;
+        for x in c.vary.values() {
+            let mut p = c.params.clone();
+            p.insert(c.vary.param.clone(), toml::Value::Float(x));
+            for a in &c.vary.also {
+                p.insert(a.clone(), toml::Value::Float(x));
+            }
+            match theory::value(&c.quantity, &p) {
+                Ok(y) if y.is_finite() => {
+                    let (px, py) = if c.swap_xy { (y, x) } else { (x, y) };
+                    pts.push((px, py));
+                    csv.push(CsvRow {
+                        series: c.label.clone(),
+                        kind: "theory",
+                        x: px,
+                        y: py,
+                        y_err: None,
+                        x_err: None,
+                        run: String::new(),
+                    });
+                }
+                Ok(_) => pts.push((f64::NAN, f64::NAN)),
+                Err(e) => {
+                    pts.push((f64::NAN, f64::NAN));
+                    if missing.is_none() {
+                        missing = Some(e.to_string());
+                    }
+                }
+            }
+        }
+        if let Some(m) = missing {
+            notes.push(format!("Theory curve “{}”: {m}.", c.label));
+        }
+        if pts.iter().any(|(x, y)| x.is_finite() && y.is_finite()) {
+            fig.lines.push(Line {
+                label: c.label.clone(),
+                points: pts,
+                dash: c.dash,
+                color: Rgb::parse(&c.color).unwrap_or(Rgb(0, 0, 0)),
+            });
+        }
+    }
+    // Simulation series.
+    for s in &recipe.simulation {
+        let runs = match expand(s, budget) {
+            Ok(r) => r,
+            Err(e) => {
+                notes.push(format!("Series “{}”: cannot build its runs: {e}.", s.label));
+                continue;
+            }
+        };
+        let mut raw: Vec<RawPoint> = Vec::new();
+        for run in &runs {
+            let outcome = outcomes.get(&run.id);
+            let indices: Vec<Option<usize>> = if run.species.is_empty() {
+                vec![None]
+            } else {
+                (0..run.species.len()).map(Some).collect()
+            };
+            for idx in indices {
+                let params = point_params(s, run, idx);
+                let x = params.get(&s.x).and_then(as_f64).unwrap_or(f64::NAN);
+                let m = match outcome.map(|o| &o.summary) {
+                    None => Err("not run".to_string()),
+                    Some(Err(e)) => Err(format!("run failed: {e}")),
+                    Some(Ok(summary)) => measurement(summary, &s.measure, idx)
+                        .ok_or_else(|| format!("`{}` not in the run summary", s.measure)),
+                };
+                raw.push((x, params, m, run.id.clone()));
+            }
+        }
+        let color = Rgb::parse(&s.color).unwrap_or(Rgb(0, 0, 0));
+        match s.plot {
+            PlotKind::Profile => {
+                // Table: the measured quantity (Lambda) per species, from the summaries.
+                for (_, params, m, run) in &raw {
+                    table.push(TableRow {
+                        series: s.label.clone(),
+                        params: fmt_params(params),
+                        quantity: s.measure.clone(),
+                        sim: m.clone(),
+                        theory: compare(s, params),
+                        run: run.clone(),
+                    });
+                }
+                // Figure: per run and species, the cells' (ln T, ln(n0/n)) and the bulk fit.
+                let markers = [
+                    s.marker,
+                    open_variant(s.marker),
+                    crate::figures::Marker::Triangle,
+                    crate::figures::Marker::OpenTriangle,
+                ];
+                let mut k_all = 0usize;
+                for run in &runs {
+                    let Some(o) = outcomes.get(&run.id).filter(|o| o.summary.is_ok()) else {
+                        continue;
+                    };
+                    for (k, sp) in run.species.iter().enumerate() {
+                        let label = format!("{}, {}", s.label, fmt_params(sp));
+                        match profile_points(&o.dir, k, &s.params) {
+                            Ok((pts, fit)) => {
+                                for d in &pts {
+                                    csv.push(CsvRow {
+                                        series: label.clone(),
+                                        kind: "simulation",
+                                        x: d.x,
+                                        y: d.y,
+                                        y_err: Some(d.y_err),
+                                        x_err: Some(d.x_err),
+                                        run: run.id.clone(),
+                                    });
+                                }
+                                fig.points.push(Points {
+                                    label: label.clone(),
+                                    points: pts,
+                                    marker: markers[k_all % markers.len()],
+                                    color,
+                                });
+                                if let Some((lambda, line)) = fit {
+                                    fig.lines.push(Line {
+                                        label: format!("fit, Λ = {}", fmt_num(lambda)),
+                                        points: line,
+                                        dash: crate::figures::Dash::Solid,
+                                        color,
+                                    });
+                                }
+                            }
+                            Err(e) => {
+                                notes.push(format!("Series “{label}”: no profile drawn ({e})."))
+                            }
+                        }
+                        k_all += 1;
+                    }
+                }
+            }
+            PlotKind::Points => {
+                let mut pts = Vec::new();
+                for (x, params, m, run) in &raw {
+                    if let Ok(m) = m {
+                        pts.push(DataPoint {
+                            x: *x,
+                            y: m.value,
+                            y_err: m.error,
+                            x_err: 0.0,
+                        });
+                        csv.push(CsvRow {
+                            series: s.label.clone(),
+                            kind: "simulation",
+                            x: *x,
+                            y: m.value,
+                            y_err: Some(m.error),
+                            x_err: None,
+                            run: run.clone(),
+                        });
+                    }
+                    table.push(TableRow {
+                        series: s.label.clone(),
+                        params: fmt_params(params),
+                        quantity: s.measure.clone(),
+                        sim: m.clone(),
+                        theory: compare(s, params),
+                        run: run.clone(),
+                    });
+                }
+                if !pts.is_empty() {
+                    fig.points.push(Points {
+                        label: s.label.clone(),
+                        points: pts,
+                        marker: s.marker,
+                        color,
+                    });
+                }
+            }
+            PlotKind::ZeroCrossing => {
+                let along = s.along.clone().unwrap_or_default();
+                let mut groups: BTreeMap<String, Vec<(f64, f64, Measurement, String)>> =
+                    BTreeMap::new();
+                let mut base_params: BTreeMap<String, BTreeMap<String, toml::Value>> =
+                    BTreeMap::new();
+                let mut missing: BTreeMap<String, usize> = BTreeMap::new();
+                for (x, params, m, run) in &raw {
+                    let key = format!("{x:.12e}");
+                    let a = params.get(&along).and_then(as_f64).unwrap_or(f64::NAN);
+                    match m {
+                        Ok(m) => {
+                            groups
+                                .entry(key.clone())
+                                .or_default()
+                                .push((*x, a, *m, run.clone()))
+                        }
+                        Err(e) => *missing.entry(e.clone()).or_insert(0usize) += 1,
+                    }
+                    let mut bp = params.clone();
+                    bp.remove(&along);
+                    base_params.entry(key).or_insert(bp);
+                }
+                for (why, n) in &missing {
+                    notes.push(format!(
+                        "Series “{}”: {n} scanned point(s) have no {} ({why}).",
+                        s.label, s.measure
+                    ));
+                }
+                let mut pts = Vec::new();
+                for (key, mut g) in groups {
+                    g.sort_by(|a, b| a.1.total_cmp(&b.1));
+                    let x = g.first().map_or(f64::NAN, |p| p.0);
+                    let params = base_params.get(&key).cloned().unwrap_or_default();
+                    let crossing = zero_crossing(&g.iter().map(|p| (p.1, p.2)).collect::<Vec<_>>());
+                    let runs: Vec<String> = g.iter().map(|p| p.3.clone()).collect();
+                    let sim = match crossing {
+                        Some(c) => {
+                            pts.push(DataPoint {
+                                x,
+                                y: c.value,
+                                y_err: c.error,
+                                x_err: 0.0,
+                            });
+                            csv.push(CsvRow {
+                                series: s.label.clone(),
+                                kind: "simulation",
+                                x,
+                                y: c.value,
+                                y_err: Some(c.error),
+                                x_err: None,
+                                run: runs.join(" "),
+                            });
+                            Ok(c)
+                        }
+                        None => Err(format!(
+                            "no sign change of {} in the scanned {along} range",
+                            s.measure
+                        )),
+                    };
+                    let theory = compare(s, &params);
+                    table.push(TableRow {
+                        series: s.label.clone(),
+                        params: fmt_params(&params),
+                        quantity: format!("{along} at {} = 0", s.measure),
+                        sim,
+                        theory,
+                        run: runs.join(" "),
+                    });
+                }
+                if !pts.is_empty() {
+                    fig.points.push(Points {
+                        label: s.label.clone(),
+                        points: pts,
+                        marker: s.marker,
+                        color,
+                    });
+                }
+            }
+        }
+    }
+    FigureData {
+        recipe: recipe.clone(),
+        figure: fig,
+        csv,
+        table,
+        notes,
+    }
+}
+
+/// The theory values a series compares with, at `params`.
+fn compare(s: &SimulationSeries, params: &BTreeMap<String, toml::Value>) -> Vec<Comparison> {
+    s.compare
+        .iter()
+        .map(|q| Comparison {
+            quantity: q.clone(),
+            theory: theory::value(q, params).map_err(|e| e.to_string()),
+        })
+        .collect()
+}
+
+fn open_variant(m: crate::figures::Marker) -> crate::figures::Marker {
+    use crate::figures::Marker::*;
+    match m {
+        Circle => OpenCircle,
+        Triangle => OpenTriangle,
+        Square => OpenSquare,
+        other => other,
+    }
+}
+
+/// A profile plot's data and bulk fit: `(Lambda, fit line)`.
+type ProfilePlot = (Vec<DataPoint>, Option<(f64, Vec<(f64, f64)>)>);
+
+/// The cells' `(ln T, ln(n0/n))` of impurity species `k` of the run in `dir` (from its
+/// `blocks.json`, [`granseg_analysis::measure::segregation_profile`], jackknife errors),
+/// and the bulk fit `ln(n0/n) = -Lambda ln T + c` of
+/// [`granseg_analysis::measure::analyze`] (default dilute options; the table's `Lambda` is
+/// the one of the run summary).
+pub fn profile_points(
+    dir: &Path,
+    k: usize,
+    params: &BTreeMap<String, toml::Value>,
+) -> Result<ProfilePlot, String> {
+    use granseg_analysis::measure::{AnalysisOptions, analyze, segregation_profile};
+    use granseg_analysis::profile::ProfileSeries;
+    let path = dir.join("blocks.json");
+    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let series: ProfileSeries =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+    let prof = segregation_profile(&series, k).map_err(|e| e.to_string())?;
+    let pts: Vec<DataPoint> = prof
+        .iter()
+        .map(|p| DataPoint {
+            x: p.ln_t.value,
+            y: -p.minus_ln_ratio.value,
+            y_err: p.minus_ln_ratio.error,
+            x_err: p.ln_t.error,
+        })
+        .collect();
+    let d = params.get("d").and_then(as_f64).unwrap_or(3.0) as u32;
+    let fit = granseg_core::Dimension::new(d)
+        .ok()
+        .and_then(|dim| analyze(&series, &AnalysisOptions::dilute(dim)).ok())
+        .and_then(|a| {
+            let td = a.impurities.get(k)?.thermal_diffusion.clone()?;
+            let xs: Vec<f64> = prof[a.window.cells()]
+                .iter()
+                .map(|p| p.ln_t.value)
+                .collect();
+            let (lo, hi) = xs
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
+                    (l.min(x), h.max(x))
+                });
+            let line = |x: f64| -(td.fit.intercept.value + td.fit.slope.value * x);
+            Some((td.lambda.value, vec![(lo, line(lo)), (hi, line(hi))]))
+        });
+    Ok((pts, fit))
+}
+
+/// Where a measured quantity changes sign along a scanned parameter: linear interpolation
+/// in `ln a` (all `a > 0`) or in `a`, between the first bracketing pair of points whose
+/// values have opposite signs; the error propagates the two error bars:
+/// `a* = a1 + (a2 - a1) L1/(L1 - L2)`, `da*/dL1 = -(a2 - a1) L2/(L1 - L2)^2`,
+/// `da*/dL2 = (a2 - a1) L1/(L1 - L2)^2` (in the interpolation variable).
+pub fn zero_crossing(points: &[(f64, Measurement)]) -> Option<Measurement> {
+    let log = points.iter().all(|p| p.0 > 0.0);
+    let tr = |a: f64| if log { a.ln() } else { a };
+    let inv = |u: f64| if log { u.exp() } else { u };
+    for w in points.windows(2) {
+        let (a1, m1) = (w[0].0, w[0].1);
+        let (a2, m2) = (w[1].0, w[1].1);
+        if m1.value == 0.0 {
+            return Some(Measurement {
+                value: a1,
+                error: f64::NAN,
+            });
+        }
+        if m1.value * m2.value < 0.0 {
+            let (u1, u2) = (tr(a1), tr(a2));
+            let den = m1.value - m2.value;
+            let u = u1 + (u2 - u1) * m1.value / den;
+            let d1 = -(u2 - u1) * m2.value / (den * den);
+            let d2 = (u2 - u1) * m1.value / (den * den);
+            let du = ((d1 * m1.error).powi(2) + (d2 * m2.error).powi(2)).sqrt();
+            let value = inv(u);
+            let error = if log { value * du } else { du };
+            return Some(Measurement { value, error });
+        }
+    }
+    None
+}
+
+/// CSV column names of a recipe's data file: `series, kind, <x quantity>, <y quantity>,
+/// <y quantity>_err, <x quantity>_err, run`.
+pub fn csv_columns(recipe: &Recipe) -> Vec<String> {
+    vec![
+        "series".into(),
+        "kind".into(),
+        recipe.x.quantity.clone(),
+        recipe.y.quantity.clone(),
+        format!("{}_err", recipe.y.quantity),
+        format!("{}_err", recipe.x.quantity),
+        "run".into(),
+    ]
+}
+
+fn csv_text(fd: &FigureData) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let _ = w.write_record(csv_columns(&fd.recipe));
+    let opt = |v: Option<f64>| v.map(|x| format!("{x:e}")).unwrap_or_default();
+    for r in &fd.csv {
+        let _ = w.write_record([
+            r.series.clone(),
+            r.kind.to_string(),
+            format!("{:e}", r.x),
+            format!("{:e}", r.y),
+            opt(r.y_err),
+            opt(r.x_err),
+            r.run.clone(),
+        ]);
+    }
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
+}
+
+/// Files written for one figure.
+#[derive(Debug, Clone)]
+pub struct FigureFiles {
+    /// `<name>.svg`.
+    pub svg: PathBuf,
+    /// `<name>.png`.
+    pub png: PathBuf,
+    /// `<name>.csv`.
+    pub csv: PathBuf,
+}
+
+/// Write `<name>.svg`, `<name>.png`, `<name>.csv` into `dir`.
+pub fn write_figure(fd: &FigureData, dir: &Path) -> anyhow::Result<FigureFiles> {
+    std::fs::create_dir_all(dir)?;
+    let (svg, png) = crate::figures::write_svg_png(&fd.figure, dir, &fd.recipe.name)?;
+    let csv = dir.join(format!("{}.csv", fd.recipe.name));
+    crate::recipes::sweep::write_atomic(&csv, csv_text(fd).as_bytes())?;
+    Ok(FigureFiles { svg, png, csv })
+}
+
+/// Standard base64 (RFC 4648, with padding).
+pub fn base64(bytes: &[u8]) -> String {
+    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    for c in bytes.chunks(3) {
+        let b = [c[0], *c.get(1).unwrap_or(&0), *c.get(2).unwrap_or(&0)];
+        let n = ((b[0] as u32) << 16) | ((b[1] as u32) << 8) | b[2] as u32;
+        out.push(T[(n >> 18) as usize & 63] as char);
+        out.push(T[(n >> 12) as usize & 63] as char);
+        out.push(if c.len() > 1 {
+            T[(n >> 6) as usize & 63] as char
+        } else {
+            '='
+        });
+        out.push(if c.len() > 2 {
+            T[n as usize & 63] as char
+        } else {
+            '='
+        });
+    }
+    out
+}
+
+/// The cells of a table row: parameters, quantity, simulation, then per theory value
+/// "theory", "dev %", "dev σ".
+fn row_cells(r: &TableRow) -> Vec<String> {
+    let mut cells = vec![r.series.clone(), r.params.clone(), r.quantity.clone()];
+    cells.push(match &r.sim {
+        Ok(m) => format!("{} ± {}", fmt_num(m.value), fmt_num(m.error)),
+        Err(e) => format!("({e})"),
+    });
+    for c in &r.theory {
+        match &c.theory {
+            Ok(t) => {
+                cells.push(fmt_num(*t));
+                match r.sim.as_ref().ok().and_then(|m| c.deviation(m)) {
+                    Some((p, b)) => {
+                        cells.push(if p.is_finite() {
+                            format!("{p:+.1}")
+                        } else {
+                            "–".into()
+                        });
+                        cells.push(if b.is_finite() {
+                            format!("{b:+.1}")
+                        } else {
+                            "–".into()
+                        });
+                    }
+                    None => {
+                        cells.push("–".into());
+                        cells.push("–".into());
+                    }
+                }
+            }
+            Err(_) => {
+                cells.push("n/a".into());
+                cells.push("–".into());
+                cells.push("–".into());
+            }
+        }
+    }
+    cells
+}
+
+fn header_cells(fd: &FigureData) -> Vec<String> {
+    let mut h = vec![
+        "series".to_string(),
+        "parameters".to_string(),
+        "quantity".to_string(),
+        "simulation".to_string(),
+    ];
+    let compares: Vec<String> = fd
+        .table
+        .first()
+        .map(|r| r.theory.iter().map(|c| c.quantity.clone()).collect())
+        .unwrap_or_default();
+    for q in compares {
+        h.push(format!("theory {q}"));
+        h.push("dev %".into());
+        h.push("dev σ".into());
+    }
+    h
+}
+
+/// Header information of a report.
+#[derive(Debug, Clone)]
+pub struct ReportMeta {
+    /// Budget used.
+    pub budget: Budget,
+    /// Wall time of the whole reproduction, seconds.
+    pub wall_seconds: f64,
+    /// Runs executed now / taken from the cache / failed.
+    pub runs: (usize, usize, usize),
+    /// Command line.
+    pub command: String,
+}
+
+fn escape_html(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Write `report.md` and `report.html` for the figures (whose files are in `dir`).
+pub fn write_report(
+    figs: &[(FigureData, FigureFiles)],
+    meta: &ReportMeta,
+    dir: &Path,
+) -> anyhow::Result<(PathBuf, PathBuf)> {
+    let mut md = String::new();
+    let mut html = String::new();
+    let head = format!(
+        "budget `{}`, wall time {}, runs: {} run now, {} from the cache, {} failed",
+        meta.budget.name(),
+        crate::recipes::sweep::fmt_duration(meta.wall_seconds),
+        meta.runs.0,
+        meta.runs.1,
+        meta.runs.2
+    );
+    let _ = writeln!(
+        md,
+        "# granseg: reproduction report\n\n{head}\n\n`{}`\n",
+        meta.command
+    );
+    let _ = writeln!(
+        html,
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>granseg report</title>\n\
+         <style>body{{font-family:sans-serif;max-width:1000px;margin:auto}}\
+         table{{border-collapse:collapse;font-size:90%}}td,th{{border:1px solid #bbb;padding:2px 6px}}\
+         td{{text-align:right}}td:nth-child(-n+3){{text-align:left}}.note{{color:#844}}</style>\n\
+         </head><body>\n<h1>granseg: reproduction report</h1>\n<p>{}</p>\n<p><code>{}</code></p>",
+        escape_html(&head),
+        escape_html(&meta.command)
+    );
+    let _ = writeln!(
+        md,
+        "Deviation: `dev % = 100 (sim - theory)/|theory|`, `dev σ = (sim - theory)/error`.\n"
+    );
+    for (fd, files) in figs {
+        let r = &fd.recipe;
+        let png_name = files
+            .png
+            .file_name()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default();
+        let _ = writeln!(md, "## {}: {}\n", r.name, r.title);
+        if !r.caption.is_empty() {
+            let _ = writeln!(md, "{}\n", r.caption);
+        }
+        let _ = writeln!(md, "![{}]({png_name})\n", r.name);
+        let _ = writeln!(
+            md,
+            "Files: `{}.svg`, `{png_name}`, `{}.csv`.\n",
+            r.name, r.name
+        );
+        let _ = writeln!(
+            html,
+            "<h2>{}: {}</h2>",
+            escape_html(&r.name),
+            escape_html(&r.title)
+        );
+        if !r.caption.is_empty() {
+            let _ = writeln!(html, "<p>{}</p>", escape_html(&r.caption));
+        }
+        let png = std::fs::read(&files.png)?;
+        let _ = writeln!(
+            html,
+            "<img alt=\"{}\" src=\"data:image/png;base64,{}\" width=\"{}\">",
+            escape_html(&r.name),
+            base64(&png),
+            fd.figure.size.0
+        );
+        if !fd.table.is_empty() {
+            let h = header_cells(fd);
+            let _ = writeln!(md, "| {} |", h.join(" | "));
+            let _ = writeln!(md, "|{}|", vec!["---"; h.len()].join("|"));
+            let _ = writeln!(
+                html,
+                "<table><tr>{}</tr>",
+                h.iter()
+                    .map(|c| format!("<th>{}</th>", escape_html(c)))
+                    .collect::<String>()
+            );
+            for row in &fd.table {
+                let cells = row_cells(row);
+                let _ = writeln!(md, "| {} |", cells.join(" | "));
+                let _ = writeln!(
+                    html,
+                    "<tr>{}</tr>",
+                    cells
+                        .iter()
+                        .map(|c| format!("<td>{}</td>", escape_html(c)))
+                        .collect::<String>()
+                );
+            }
+            let _ = writeln!(md);
+            let _ = writeln!(html, "</table>");
+        }
+        for n in &fd.notes {
+            let _ = writeln!(md, "* {n}");
+            let _ = writeln!(html, "<p class=\"note\">{}</p>", escape_html(n));
+        }
+        let _ = writeln!(md);
+    }
+    let _ = writeln!(html, "</body></html>");
+    let mdp = dir.join("report.md");
+    let htp = dir.join("report.html");
+    crate::recipes::sweep::write_atomic(&mdp, md.as_bytes())?;
+    crate::recipes::sweep::write_atomic(&htp, html.as_bytes())?;
+    Ok((mdp, htp))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_rfc4648_vectors() {
+        assert_eq!(base64(b""), "");
+        assert_eq!(base64(b"f"), "Zg==");
+        assert_eq!(base64(b"fo"), "Zm8=");
+        assert_eq!(base64(b"foobar"), "Zm9vYmFy");
+    }
+
+    #[test]
+    fn zero_crossing_interpolates_in_log() {
+        let m = |v: f64| Measurement {
+            value: v,
+            error: 0.1,
+        };
+        // L linear in ln a, zero at a = 2.
+        let pts: Vec<_> = [0.5f64, 1.0, 4.0, 8.0]
+            .iter()
+            .map(|&a| (a, m((a / 2.0).ln())))
+            .collect();
+        let c = zero_crossing(&pts).unwrap();
+        assert!((c.value - 2.0).abs() < 1e-12, "{c:?}");
+        assert!(c.error > 0.0);
+        assert!(zero_crossing(&pts[..2]).is_none());
+    }
+
+    #[test]
+    fn numbers() {
+        assert_eq!(fmt_num(0.125), "1/8");
+        assert_eq!(fmt_num(2.0), "2");
+        assert_eq!(fmt_num(1.23456), "1.235");
+        assert_eq!(fmt_num(0.0123456), "0.01235");
+    }
+}
