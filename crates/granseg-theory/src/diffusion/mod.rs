@@ -42,6 +42,7 @@
 //! the uniform-pressure condition; the element/source structure ([`ElementSet`]-like
 //! assembly in this module) is where those terms go.
 
+pub mod enskog;
 mod moments;
 
 use crate::error::{Result, TheoryError};
