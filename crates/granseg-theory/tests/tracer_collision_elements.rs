@@ -11,6 +11,7 @@
 //! (`collide_test_particle`), so it shares no algebra with the sympy derivation. Velocities
 //! are drawn from Maxwellians 1.6 times wider and reweighted (importance sampling), which keeps
 //! the variance of the high-degree integrands finite and the standard errors reliable.
+#![allow(clippy::needless_range_loop)]
 
 use granseg_core::Dimension;
 use granseg_core::collision::collide_test_particle;
@@ -302,8 +303,6 @@ fn gaussian_check<const D: usize>(x: f64, seed: u64) {
         );
     }
     // eps = <c^2 S2 P_1>/<c^2>
-    let (num, _) = (0..1).fold((0.0, 0.0), |a, _| a);
-    let _ = num;
     let mut rng = stream(seed, 8, D as u64, 0);
     let (mut a, mut b) = (0.0, 0.0);
     for _ in 0..n {

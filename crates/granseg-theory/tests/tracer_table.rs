@@ -51,3 +51,63 @@ fn print_lorentz_limit() {
         }
     }
 }
+
+#[test]
+#[ignore]
+fn print_lorentz_a0() {
+    for mu in [1e-2, 1e-4, 1e-6] {
+        let m = Mechanics::new(3, 1.0, 1.0, mu, 1.0).unwrap();
+        let a0 = fourth_cumulant(&m, 1.0, 0.0).unwrap();
+        let z = zeroth_order(&m, 1.0, CumulantCorrection::FirstSonine).unwrap();
+        println!("mu={mu:e} a0={a0:e} zeta0={:e}", z.zeta0);
+    }
+}
+
+#[test]
+#[ignore]
+fn print_timings() {
+    use std::time::Instant;
+    let o = TracerOptions::new(SonineApproximation::Second);
+    let m = Mechanics::new(3, 0.8, 0.8, 2.0, 1.5).unwrap();
+    let n = 20000;
+    let t = Instant::now();
+    let mut s = 0.0;
+    for k in 0..n {
+        s += thermal_diffusion_factor(&m, 1.1 + 1e-6 * k as f64, o).unwrap();
+    }
+    let per = t.elapsed().as_secs_f64() / n as f64;
+    println!(
+        "Lambda (second Sonine, given chi, gas rebuilt each call): {:.2} us  ({s:.3})",
+        per * 1e6
+    );
+    let gas = gas_heat_flux(m.d, m.alpha, o).unwrap();
+    let t = Instant::now();
+    for k in 0..n {
+        s += tracer_diffusion_with_gas(&gas, &m.impurity, 1.1 + 1e-6 * k as f64)
+            .unwrap()
+            .thermal_diffusion_factor();
+    }
+    println!(
+        "Lambda (second Sonine, given chi, gas reused): {:.2} us",
+        t.elapsed().as_secs_f64() / n as f64 * 1e6
+    );
+    let t = Instant::now();
+    for _ in 0..2000 {
+        s += thermal_diffusion_factor_case_i(&m, o).unwrap().lambda;
+    }
+    println!(
+        "Lambda Case I (chi_I solved, cumulants): {:.2} us",
+        t.elapsed().as_secs_f64() / 2000.0 * 1e6
+    );
+    println!("checksum {s}");
+    let omegas: Vec<f64> = (0..200)
+        .map(|i| 0.2 * 25f64.powf(i as f64 / 199.0))
+        .collect();
+    let t = Instant::now();
+    let pts = marginal_curve_case_i(m.d, 0.8, 0.8, &omegas, o).unwrap();
+    println!(
+        "200-point marginal curve (Case I, second Sonine): {:.1} ms, {} roots",
+        t.elapsed().as_secs_f64() * 1e3,
+        pts.iter().map(|p| p.mu.len()).sum::<usize>()
+    );
+}

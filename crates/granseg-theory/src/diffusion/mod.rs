@@ -174,12 +174,13 @@ fn element_set(
     a2: f64,
     zeta0: f64,
     modified: bool,
+    n: usize,
 ) -> ElementSet {
     let mut lor = [[[0.0; 3]; 3]; 3];
     let mut tf = [[[0.0; 3]; 3]; 3];
     match d {
-        Dimension::Two => elements::vector_d2(x, beta, &mut lor, &mut tf),
-        Dimension::Three => elements::vector_d3(x, beta, &mut lor, &mut tf),
+        Dimension::Two => elements::vector_partial_d2(x, beta, n, modified, &mut lor, &mut tf),
+        Dimension::Three => elements::vector_partial_d3(x, beta, n, modified, &mut lor, &mut tf),
     }
     let g = gaussian(d);
     let (w, wg) = if modified { (a0, a2) } else { (0.0, 0.0) };
@@ -294,6 +295,7 @@ pub fn gas_heat_flux(d: Dimension, alpha: f64, options: TracerOptions) -> Result
         a2,
         zeta,
         modified,
+        options.sonine.n_impurity(),
     );
     let g = gaussian(d);
     let kg = options.sonine.n_gas();
@@ -427,6 +429,7 @@ fn diffusion_raw(
         z.a2,
         z.zeta0,
         sonine.modified(),
+        sonine.n_impurity(),
     );
     let k = sonine.n_impurity();
     let mut r = [[0.0; 3]; 3];
@@ -495,7 +498,7 @@ pub const MU_MIN: f64 = 1.0 / 20.0;
 /// Upper end of the `mu` scan of [`marginal_curve`].
 pub const MU_MAX: f64 = 20.0;
 /// Number of geometric sub-intervals of the `mu` scan.
-pub const MU_SCAN_INTERVALS: usize = 48;
+pub const MU_SCAN_INTERVALS: usize = 40;
 
 /// Marginal segregation curve `Lambda(alpha, alpha0, mu, omega; chi(mu, omega)) = 0` in the
 /// `(omega, mu)` plane: for each `omega`, `Lambda` is scanned on [`MU_SCAN_INTERVALS`]
