@@ -249,3 +249,24 @@ fn bad_volume_fraction_is_an_error_naming_phi_and_range() {
     .to_string();
     assert!(e.contains("chi"), "{e}");
 }
+
+/// Elastic Lorentz limit (`mu -> 0`, `alpha = alpha0 = 1`, dilute): Chapman and Cowling's first
+/// approximation to thermal diffusion gives `Lambda = -5/13` (PHYSICS.md section 7; the exact
+/// value is `-1/2`). The two first-Sonine levels coincide here (no cumulants) and give `-5/13`;
+/// the second level moves towards `-1/2`.
+#[test]
+fn elastic_lorentz_limit_is_minus_five_thirteenths() {
+    let m = mech(3, 1.0, 1.0, 1e-6, 1.0);
+    let c = CumulantCorrection::Maxwellian;
+    for lv in [
+        SonineApproximation::FirstStandard,
+        SonineApproximation::FirstModified,
+    ] {
+        let l = diffusion_coefficients(&m, 1e-12, lv, c).unwrap().lambda;
+        assert!((l + 5.0 / 13.0).abs() < 1e-5, "{lv:?}: {l}");
+    }
+    let l2 = diffusion_coefficients(&m, 1e-12, SonineApproximation::Second, c)
+        .unwrap()
+        .lambda;
+    assert!(l2 < -5.0 / 13.0 && l2 > -0.5, "{l2}");
+}
