@@ -36,6 +36,9 @@ fn p_i(d: f64, i: usize, c: f64) -> f64 {
     }
 }
 
+/// `[grad][i][piece]` table of sampled derivatives.
+type Table = [[[f64; 3]; 3]; 2];
+
 /// Mean and standard error of `d/d eps` of the sampled integral, `[grad][i][piece]`,
 /// grad 0 = density (`k_n = 1`), 1 = temperature (`k_T = 1`).
 #[allow(clippy::needless_range_loop)]
@@ -47,7 +50,7 @@ fn sample<const D: usize>(
     phi: f64,
     n_samples: usize,
     seed: u64,
-) -> ([[[f64; 3]; 3]; 2], [[[f64; 3]; 3]; 2]) {
+) -> (Table, Table) {
     let d = Dimension::new(D as u32).unwrap();
     let df = D as f64;
     let x = chi / mu;
