@@ -5,8 +5,10 @@
 //! Run with `cargo bench -p granseg-theory`. Parameter points are fixed (no randomness).
 
 use divan::{Bencher, black_box};
-use granseg_core::Mechanics;
-use granseg_theory::shear;
+use granseg_core::{Dimension, Mechanics};
+use granseg_theory::diffusion::{self, SonineApproximation, TracerOptions};
+use granseg_theory::gas::transport::CumulantCorrection;
+use granseg_theory::{impurity, shear};
 
 fn main() {
     divan::main();
@@ -17,6 +19,16 @@ fn paper_point(mu: f64) -> Mechanics {
     Mechanics::new(3, 0.9, 0.9, mu, 1.0).expect("valid parameters")
 }
 
+/// chi_I (white noise, cumulants kept): Maxwellian bracket + Brent, then the corrected root.
+#[divan::bench(args = [0.125, 2.0, 8.0])]
+fn chi_i(b: Bencher, mu: f64) {
+    let m = paper_point(mu);
+    b.bench(|| {
+        impurity::temperature_ratio_white_noise(black_box(&m), CumulantCorrection::FirstSonine)
+            .expect("chi_I")
+    });
+}
+
 /// chi_II (Grad, impurity in simple shear): bracketing scan + Brent in ln chi.
 #[divan::bench(args = [0.125, 2.0, 8.0])]
 fn chi_ii(b: Bencher, mu: f64) {
@@ -24,8 +36,50 @@ fn chi_ii(b: Bencher, mu: f64) {
     b.bench(|| shear::temperature_ratio(black_box(&m)).expect("chi_II"));
 }
 
+/// One Lambda point at second Sonine order for a given chi (gas heat flux, impurity
+/// Galerkin system and solve; the issue's < 10 us target).
+#[divan::bench(args = [0.125, 2.0, 8.0])]
+fn lambda_second_given_chi(b: Bencher, mu: f64) {
+    let m = paper_point(mu);
+    let opts = TracerOptions::new(SonineApproximation::Second);
+    b.bench(|| diffusion::thermal_diffusion_factor(black_box(&m), 1.2, opts).expect("Lambda"));
+}
+
+/// One Case I point at second Sonine order including the root for chi_I.
+#[divan::bench(args = [0.125, 2.0, 8.0])]
+fn lambda_second_case_i(b: Bencher, mu: f64) {
+    let m = paper_point(mu);
+    let opts = TracerOptions::new(SonineApproximation::Second);
+    b.bench(|| diffusion::thermal_diffusion_factor_case_i(black_box(&m), opts).expect("Lambda"));
+}
+
+/// One Case II point at second Sonine order including the root for chi_II.
+#[divan::bench(args = [0.125, 2.0, 8.0])]
+fn lambda_second_case_ii(b: Bencher, mu: f64) {
+    let m = paper_point(mu);
+    let opts = TracerOptions::new(SonineApproximation::Second);
+    b.bench(|| {
+        let chi = shear::temperature_ratio(black_box(&m)).expect("chi_II");
+        diffusion::thermal_diffusion_factor(&m, chi, opts).expect("Lambda")
+    });
+}
+
+/// The marginal curve of Fig. 4 (dilute): 200 values of omega in [1/5, 5] (geometric),
+/// `alpha = alpha0 = 0.8`, Case I chi, second Sonine (the issue's < 100 ms target).
+#[divan::bench(sample_count = 10)]
+fn marginal_curve_200(b: Bencher) {
+    let omegas: Vec<f64> = (0..200)
+        .map(|i| (0.2f64.ln() + (25f64.ln()) * i as f64 / 199.0).exp())
+        .collect();
+    let opts = TracerOptions::new(SonineApproximation::Second);
+    b.bench(|| {
+        diffusion::marginal_curve_case_i(Dimension::Three, 0.8, 0.8, black_box(&omegas), opts)
+            .expect("marginal curve")
+    });
+}
+
 /// Grad's Case II thermal conductivity (closed form).
 #[divan::bench]
 fn lambda_star_grad(b: Bencher) {
-    b.bench(|| shear::thermal_conductivity(granseg_core::Dimension::Three, black_box(0.7)));
+    b.bench(|| shear::thermal_conductivity(Dimension::Three, black_box(0.7)));
 }

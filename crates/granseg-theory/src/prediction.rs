@@ -15,9 +15,11 @@
 //! Reduced units: `m = sigma = 1`; rates in units of `nu = p/eta0`; transport
 //! coefficients relative to their elastic first-Sonine values.
 
-use crate::error::{Result, TheoryError};
+use crate::diffusion::{self, SonineApproximation, TracerOptions};
+use crate::error::Result;
 use crate::gas::cooling::{self, ReferenceState};
 use crate::gas::transport::{CumulantCorrection, ns_transport};
+use crate::impurity;
 use crate::shear::{self, SimpleShearState};
 use granseg_core::Mechanics;
 use granseg_core::error::CoreError;
@@ -84,20 +86,31 @@ pub struct Prediction {
     /// Steady simple shear flow of the gas (Grad): reduced shear rate `a*`, pressure
     /// tensor `P_ij/p`, viscosity ([`shear::SimpleShearState::new`]).
     pub shear: Option<SimpleShearState>,
-    /// Temperature ratio of Case I, `chi_I zeta0(chi_I) = mu zeta`.
+    /// Temperature ratio of Case I, `chi_I zeta0(chi_I) = mu zeta`, cumulants kept
+    /// ([`impurity::temperature_ratio_white_noise`]).
     pub chi_i: Option<f64>,
     /// Temperature ratio of Case II (Grad, impurity in simple shear flow;
     /// [`shear::temperature_ratio`]).
     pub chi_ii: Option<f64>,
-    /// Temperature ratio of the homogeneous cooling state, `zeta0(chi) = zeta`.
+    /// Temperature ratio of the homogeneous cooling state, `zeta0(chi) = zeta`
+    /// ([`impurity::temperature_ratio_hcs`]).
     pub chi_hcs: Option<f64>,
     /// The case's temperature ratio (`chi_i` or `chi_ii`), used in `lambda`.
     pub chi: Option<f64>,
-    /// Reduced impurity cooling rate `zeta0* = zeta0/nu` at [`Prediction::chi`].
+    /// Reduced impurity cooling rate `zeta0* = zeta0/nu` at [`Prediction::chi`], cumulants
+    /// kept ([`impurity::zeroth_order`]).
     pub zeta0_star: Option<f64>,
-    /// Thermal diffusion factor `Lambda` in the bulk at the three Sonine levels, with
-    /// [`Prediction::chi`] (the paper's ansatz).
+    /// Impurity fourth cumulant `a0` at [`Prediction::chi`] ([`impurity::zeroth_order`]).
+    pub a0: Option<f64>,
+    /// Thermal diffusion factor `Lambda = DT*/D0*` in the bulk at the three Sonine levels,
+    /// with [`Prediction::chi`] (the paper's ansatz; [`diffusion::tracer_diffusion`]).
     pub lambda: SonineLevels,
+    /// Reduced tracer diffusion coefficient `D0* = m nu D0/T` (gradient of `ln(n0/n)`).
+    pub d0_star: SonineLevels,
+    /// Reduced pressure diffusion coefficient `Dp*` (gradient of `ln p`).
+    pub dp_star: SonineLevels,
+    /// Reduced thermal diffusion coefficient `DT*` (gradient of `ln T`).
+    pub dt_star: SonineLevels,
     /// What could not be computed, and why (one line per failed quantity).
     pub failures: Vec<String>,
 }
@@ -122,13 +135,6 @@ fn keep<T>(failures: &mut Vec<String>, what: &str, r: Result<T>) -> Option<T> {
             None
         }
     }
-}
-
-fn not_available<T>(what: &str) -> Result<T> {
-    Err(TheoryError::NoSolution {
-        what: what.to_string(),
-        reason: "not implemented in granseg-theory yet".to_string(),
-    })
 }
 
 /// Every theory value for the parameter point `(mechanics, case, phi)`.
@@ -164,15 +170,50 @@ pub fn predict(mechanics: &Mechanics, case: Case, phi: f64) -> Result<Prediction
         "shear",
         shear::SimpleShearState::new(d, alpha),
     );
-    let chi_i = keep(&mut failures, "chi_i", not_available("chi_I"));
+    let chi_i = keep(
+        &mut failures,
+        "chi_i",
+        impurity::temperature_ratio_white_noise(mechanics, CumulantCorrection::FirstSonine),
+    );
     let chi_ii = keep(&mut failures, "chi_ii", shear::temperature_ratio(mechanics));
-    let chi_hcs = keep(&mut failures, "chi_hcs", not_available("chi_HCS"));
+    let chi_hcs = keep(
+        &mut failures,
+        "chi_hcs",
+        impurity::temperature_ratio_hcs(mechanics),
+    );
     let chi = match case {
         Case::I => chi_i,
         Case::II => chi_ii,
     };
-    let zeta0_star = None;
-    let lambda = SonineLevels::default();
+    let mut zeroth = None;
+    let mut lambda = SonineLevels::default();
+    let mut d0_star = SonineLevels::default();
+    let mut dp_star = SonineLevels::default();
+    let mut dt_star = SonineLevels::default();
+    if let Some(chi) = chi {
+        zeroth = keep(
+            &mut failures,
+            "zeta0",
+            impurity::zeroth_order(mechanics, chi, CumulantCorrection::FirstSonine),
+        );
+        for sonine in SonineApproximation::ALL {
+            let what = format!("tracer diffusion ({sonine:?})");
+            let t = keep(
+                &mut failures,
+                &what,
+                diffusion::tracer_diffusion(mechanics, chi, TracerOptions::new(sonine)),
+            );
+            let slot = |l: &mut SonineLevels, x: Option<f64>| match sonine {
+                SonineApproximation::FirstStandard => l.first = x,
+                SonineApproximation::FirstModified => l.modified = x,
+                SonineApproximation::Second => l.second = x,
+            };
+            slot(&mut lambda, t.map(|t| t.thermal_diffusion_factor()));
+            slot(&mut d0_star, t.map(|t| t.d0));
+            slot(&mut dp_star, t.map(|t| t.dp));
+            slot(&mut dt_star, t.map(|t| t.dt));
+        }
+    }
     Ok(Prediction {
         mechanics: *mechanics,
         case,
@@ -189,8 +230,12 @@ pub fn predict(mechanics: &Mechanics, case: Case, phi: f64) -> Result<Prediction
         chi_ii,
         chi_hcs,
         chi,
-        zeta0_star,
+        zeta0_star: zeroth.map(|z| z.zeta0),
+        a0: zeroth.map(|z| z.a0),
         lambda,
+        d0_star,
+        dp_star,
+        dt_star,
         failures,
     })
 }

@@ -11,10 +11,11 @@
 //!   `alpha0 = alpha`) has `chi = 1` in every case and `Lambda = 0` at every Sonine level.
 
 use granseg_core::{Dimension, Mechanics};
+use granseg_theory::diffusion::{self, SonineApproximation, TracerOptions};
 use granseg_theory::gas::cooling::{self, ReferenceState};
 use granseg_theory::gas::transport::{CumulantCorrection, ns_transport};
 use granseg_theory::prediction::{Case, predict};
-use granseg_theory::shear;
+use granseg_theory::{impurity, shear};
 use proptest::prelude::*;
 
 /// `(d, alpha, alpha0, mu, omega)` over the physical ranges.
@@ -106,6 +107,58 @@ proptest! {
     }
 
     #[test]
+    fn chi_i_and_chi_hcs_are_positive_true_roots(m in mechanics()) {
+        let c = CumulantCorrection::FirstSonine;
+        let zeta = cooling::cooling_rate(m.d, m.alpha, cooling::a2_white_noise(m.d, m.alpha));
+        match impurity::temperature_ratio_white_noise(&m, c) {
+            Ok(chi) => {
+                prop_assert!(chi.is_finite() && chi > 0.0, "chi_I = {chi} at {m:?}");
+                // independent check: chi zeta0*(chi) = mu zeta* at the value returned
+                let f = |x: f64| {
+                    x * impurity::zeroth_order(&m, x, c).unwrap().zeta0 - m.impurity.mu * zeta
+                };
+                let (f0, fp, fm) = (f(chi), f(chi * (1.0 + 1e-6)), f(chi * (1.0 - 1e-6)));
+                prop_assert!(
+                    f0.abs() <= (fp - fm).abs() + 1e-14,
+                    "chi_I = {chi} not a root: F = {f0:e} (F(chi +- 1e-6) = {fp:e}, {fm:e}) at {m:?}"
+                );
+            }
+            Err(e) => prop_assert!(e.to_string().contains("chi_I"), "undocumented error {e}"),
+        }
+        match impurity::temperature_ratio_hcs(&m) {
+            Ok(chi) => {
+                prop_assert!(chi.is_finite() && chi > 0.0, "chi_HCS = {chi} at {m:?}");
+                let zeta_m = cooling::cooling_rate(m.d, m.alpha, 0.0);
+                let f = |x: f64| impurity::cooling_rate_maxwellian(&m, x).unwrap() - zeta_m;
+                let (f0, fp, fm) = (f(chi), f(chi * (1.0 + 1e-6)), f(chi * (1.0 - 1e-6)));
+                prop_assert!(
+                    f0.abs() <= (fp - fm).abs() + 1e-14,
+                    "chi_HCS = {chi} not a root: F = {f0:e} at {m:?}"
+                );
+            }
+            Err(e) => prop_assert!(e.to_string().contains("chi"), "undocumented error {e}"),
+        }
+    }
+
+    #[test]
+    fn lambda_is_finite_for_any_positive_chi(m in mechanics(), ln_chi in (0.1f64).ln()..=10f64.ln()) {
+        let chi = ln_chi.exp();
+        for sonine in SonineApproximation::ALL {
+            match diffusion::tracer_diffusion(&m, chi, TracerOptions::new(sonine)) {
+                Ok(t) => {
+                    prop_assert!(t.d0 > 0.0 && t.d0.is_finite(), "D0* = {} at {m:?} chi = {chi}", t.d0);
+                    prop_assert!(t.dp.is_finite() && t.dt.is_finite());
+                    prop_assert!(t.thermal_diffusion_factor().is_finite());
+                }
+                Err(e) => prop_assert!(
+                    e.to_string().contains("tracer diffusion") || e.to_string().contains("a0"),
+                    "undocumented error {e}"
+                ),
+            }
+        }
+    }
+
+    #[test]
     fn prediction_never_panics_and_is_finite(m in mechanics(), case_ii in any::<bool>()) {
         let case = if case_ii { Case::II } else { Case::I };
         let p = predict(&m, case, 0.0).unwrap();
@@ -131,8 +184,19 @@ proptest! {
         let m = Mechanics::new(d, alpha, alpha, 1.0, 1.0).unwrap();
         let chi = shear::temperature_ratio(&m).unwrap();
         prop_assert!((chi - 1.0).abs() < 1e-10, "chi_II = {chi}");
+        let c = CumulantCorrection::FirstSonine;
+        let chi = impurity::temperature_ratio_white_noise(&m, c).unwrap();
+        prop_assert!((chi - 1.0).abs() < 1e-10, "chi_I = {chi}");
+        let chi = impurity::temperature_ratio_hcs(&m).unwrap();
+        prop_assert!((chi - 1.0).abs() < 1e-10, "chi_HCS = {chi}");
         for case in [Case::I, Case::II] {
             let p = predict(&m, case, 0.0).unwrap();
+            // only Grad's lambda* may fail (no physical value at strong inelasticity)
+            prop_assert!(
+                p.failures.iter().all(|f| f.starts_with("lambda_star_grad")),
+                "{:?}",
+                p.failures
+            );
             for (name, chi) in [("chi_I", p.chi_i), ("chi_II", p.chi_ii), ("chi_HCS", p.chi_hcs)] {
                 if let Some(chi) = chi {
                     prop_assert!((chi - 1.0).abs() < 1e-10, "{name} = {chi} at alpha = {alpha}");
@@ -143,9 +207,8 @@ proptest! {
                 ("modified", p.lambda.modified),
                 ("second", p.lambda.second),
             ] {
-                if let Some(l) = l {
-                    prop_assert!(l.abs() < 1e-10, "Lambda_{name} = {l} at alpha = {alpha}");
-                }
+                let l = l.expect("Lambda computed");
+                prop_assert!(l.abs() < 1e-10, "Lambda_{name} = {l} at alpha = {alpha}");
             }
         }
     }

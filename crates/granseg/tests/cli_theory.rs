@@ -292,3 +292,143 @@ fn identical_impurity_has_chi_one() {
         assert!((chi - 1.0).abs() < 1e-10, "chi_II = {chi} in {r:?}");
     }
 }
+
+/// The exact identity of PHYSICS.md section 4 through the CLI: an impurity identical to the
+/// gas has chi = 1 in every case and Lambda = 0 at every Sonine level.
+#[test]
+fn identical_impurity_has_zero_lambda_at_every_level() {
+    let o = granseg(&[
+        "theory",
+        "lambda-factor",
+        "--case",
+        "all",
+        "--dim",
+        "2,3",
+        "--alpha",
+        "0.5,0.9",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let recs = json(&o);
+    assert_eq!(recs.len(), 2 * 2 * 3, "dims x alphas x cases");
+    for r in recs {
+        let chi = r["chi"].as_f64().unwrap_or_else(|| panic!("chi: {r:?}"));
+        assert!((chi - 1.0).abs() < 1e-10, "{r:?}");
+        for level in ["first", "modified", "second"] {
+            let l = r[&format!("Lambda_{level}")].as_f64().unwrap();
+            assert!(l.abs() < 1e-10, "Lambda_{level} = {l}: {r:?}");
+        }
+    }
+}
+
+/// Signs reported in the seed (PHYSICS.md section 4): d = 3, alpha = alpha0 = 0.9,
+/// omega = 1, Case II: mu = 2 goes to the cold wall (Lambda > 0), mu = 1/2 to the hot one.
+#[test]
+fn seed_signs_of_lambda_in_case_ii() {
+    let o = granseg(&[
+        "theory",
+        "lambda-factor",
+        "--case",
+        "II",
+        "--mu",
+        "1/2,2",
+        "--format",
+        "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = csv(&o);
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    for r in rows {
+        let mu: f64 = r[col("mu")].parse().unwrap();
+        for level in ["first", "modified", "second"] {
+            let l: f64 = r[col(&format!("Lambda_{level}"))].parse().unwrap();
+            assert_eq!(l > 0.0, mu > 1.0, "mu = {mu}: Lambda_{level} = {l}");
+        }
+    }
+}
+
+#[test]
+fn diffusion_and_zeta0_columns() {
+    let o = granseg(&[
+        "theory",
+        "diffusion",
+        "--mu",
+        "2",
+        "--sonine",
+        "second",
+        "--format",
+        "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let (h, rows) = csv(&o);
+    assert_eq!(
+        h,
+        [
+            "d",
+            "alpha",
+            "alpha0",
+            "mu",
+            "omega",
+            "case",
+            "chi",
+            "D0_star_second",
+            "Dp_star_second",
+            "DT_star_second"
+        ]
+    );
+    let d0: f64 = rows[0][7].parse().unwrap();
+    assert!(d0 > 0.0);
+    let o = granseg(&["theory", "zeta0", "--chi", "0.5:2:4", "--format", "json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let recs = json(&o);
+    assert_eq!(recs.len(), 4);
+    // identical impurity at chi = 1: zeta0* = zeta* of the gas (white noise)
+    let gas = granseg(&["theory", "zeta", "--format", "json"]);
+    let zeta = json(&gas)[0]["zeta_star"].as_f64().unwrap();
+    let at_one = recs.iter().find(|r| r["chi"] == 1.0).unwrap();
+    let z0 = at_one["zeta0_star"].as_f64().unwrap();
+    assert!((z0 - zeta).abs() < 1e-12, "zeta0* = {z0}, zeta* = {zeta}");
+}
+
+#[test]
+fn marginal_curve_rows() {
+    let o = granseg(&[
+        "theory", "marginal", "--alpha", "0.8", "--omega", "0.5,2", "--sonine", "second",
+        "--format", "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let recs = json(&o);
+    assert!(!recs.is_empty());
+    for r in &recs {
+        for key in [
+            "d", "alpha", "alpha0", "case", "sonine", "omega", "root", "mu",
+        ] {
+            assert!(r.contains_key(key), "{key} missing: {r:?}");
+        }
+        assert_eq!(r["sonine"], "second");
+        if let Some(mu) = r["mu"].as_f64() {
+            assert!((1.0 / 20.0..=20.0).contains(&mu), "{r:?}");
+        }
+    }
+    // the root really is a zero of Lambda: evaluate Lambda there through the CLI
+    let r = recs.iter().find(|r| r["mu"].is_f64()).expect("a root");
+    let mu = r["mu"].as_f64().unwrap().to_string();
+    let omega = r["omega"].as_f64().unwrap().to_string();
+    let o = granseg(&[
+        "theory",
+        "lambda-factor",
+        "--alpha",
+        "0.8",
+        "--mu",
+        &mu,
+        "--omega",
+        &omega,
+        "--sonine",
+        "second",
+        "--format",
+        "json",
+    ]);
+    let l = json(&o)[0]["Lambda_second"].as_f64().unwrap();
+    assert!(l.abs() < 1e-8, "Lambda at the marginal mu = {l}");
+}

@@ -91,53 +91,80 @@ pub enum SonineArg {
     All,
 }
 
-/// The quantities of `granseg theory`.
+/// The quantities of `granseg theory` (the first doc line is the summary shown by
+/// `granseg theory --help`, the rest documents the output columns).
 #[derive(Subcommand)]
 enum Quantity {
-    /// The paper's dilute predictions (default): chi_I, chi_II and Lambda (first,
-    /// modified first, second Sonine; Cases I and II) vs mu for d = 3,
-    /// alpha = alpha0 = 0.9, omega = 1; lambda* (NS Case I, Grad Case II) vs alpha.
+    /// The paper's dilute predictions: chi, Lambda (3 Sonine levels) vs mu; lambda* vs alpha
+    ///
+    /// Table 1: Case I (chi_I) and Case II (chi_II) temperature ratios and the thermal
+    /// diffusion factor at standard first, modified first and second Sonine order, for
+    /// d = 3, alpha = alpha0 = 0.9, omega = 1, mu in {1/8, ..., 8}. Table 2: reduced thermal
+    /// conductivity lambda* (NS Case I, Grad Case II) for alpha in {0.5, ..., 1}.
+    /// JSON: an object with the arrays "temperature_ratio_and_thermal_diffusion" (columns d,
+    /// alpha, alpha0, mu, omega, case, chi, Lambda_first, Lambda_modified, Lambda_second) and
+    /// "thermal_conductivity" (d, alpha, lambda_star_I, lambda_star_I_maxwell,
+    /// lambda_star_II, a_star).
     Paper(paper::PaperArgs),
-    /// Reduced cooling rate of the gas zeta* = zeta/nu = (d+2)(1-alpha^2)/(4d) (1 + 3 a2/16).
-    /// Columns: a2, zeta_star (with a2), zeta_star_maxwell (a2 = 0).
+    /// Cooling rate of the gas zeta* = zeta/nu
+    ///
+    /// zeta* = (d+2)(1-alpha^2)/(4d) (1 + 3 a2/16). Columns: state, a2, zeta_star (with a2),
+    /// zeta_star_maxwell (a2 = 0).
     Zeta(StateFlags),
-    /// Fourth cumulant a2 of the gas (first Sonine), white-noise heated state or HCS.
-    /// Columns: a2.
+    /// Fourth cumulant a2 of the gas (first Sonine; white-noise heated state or HCS)
+    ///
+    /// Columns: state, a2.
     A2(StateFlags),
-    /// Reduced NS shear viscosity eta* = eta/eta0 of the gas (first Sonine).
-    /// Columns: a2, eta_star (with a2), eta_star_maxwell (a2 = 0).
+    /// NS shear viscosity eta* = eta/eta0 of the gas (first Sonine)
+    ///
+    /// Columns: state, a2, eta_star (with a2), eta_star_maxwell (a2 = 0).
     Eta(StateFlags),
-    /// Reduced thermal conductivity lambda* = lambda/lambda0: NS Case I (white-noise
-    /// heated gas) or Grad Case II (sheared gas with uniform heat flux).
-    /// Columns: lambda_star_I, lambda_star_I_maxwell (a2 = 0), lambda_star_II.
+    /// Thermal conductivity lambda* = lambda/lambda0: NS Case I and/or Grad Case II
+    ///
+    /// Case I: NS, white-noise heated gas (local balance). Case II: Grad's 13 moments in the
+    /// sheared gas with uniform heat flux. Columns: lambda_star_I, lambda_star_I_maxwell
+    /// (a2 = 0), lambda_star_II.
     Lambda(GasCaseFlags),
-    /// Reduced density coefficient of the heat flux mu* = n mu/(T lambda0)
-    /// (q = -lambda grad T - mu grad n), NS, first Sonine.
-    /// Columns: a2, mu_star (with a2), mu_star_maxwell (a2 = 0).
+    /// Density coefficient of the heat flux mu* = n mu/(T lambda0) (NS, first Sonine)
+    ///
+    /// q = -lambda grad T - mu grad n. Columns: state, a2, mu_star (with a2), mu_star_maxwell
+    /// (a2 = 0).
     #[command(name = "mu-coefficient")]
     MuCoefficient(StateFlags),
-    /// Steady simple shear flow of the gas (Grad): reduced shear rate a* = a/nu,
-    /// reduced pressure tensor P_ij/p, eta* = -P_xy/(p a*), zeta*.
-    /// Columns: a_star, Pxx, Pyy, Pzz, Pxy, eta_star, zeta_star.
+    /// Steady simple shear flow (Grad): shear rate a*, pressure tensor P_ij/p, eta*
+    ///
+    /// Columns: a_star = a/nu, Pxx, Pyy, Pzz (empty for disks), Pxy (reduced with p = nT),
+    /// eta_star = -Pxy/a_star, zeta_star.
     Shear(GasOnlyFlags),
-    /// Reduced cooling rate of the impurity zeta0* = zeta0/nu at a given temperature
-    /// ratio chi = T0/T (--chi, default 1). Columns: chi, zeta0_star.
+    /// Cooling rate of the impurity zeta0* = zeta0/nu at a given chi = T0/T
+    ///
+    /// White-noise heated gas. Columns: chi, a0 (impurity cumulant at chi), zeta0_star (with
+    /// a2 and a0), zeta0_star_maxwell (Maxwellian impurity and gas).
     Zeta0(Zeta0Flags),
-    /// Temperature ratio chi = T0/T of the impurity: Case I (chi zeta0 = mu zeta), Case II
-    /// (Grad, sheared gas), HCS (zeta0 = zeta), or all. Columns: chi_I, chi_II, chi_HCS.
+    /// Temperature ratio chi = T0/T: Case I, Case II (Grad), HCS
+    ///
+    /// Columns: chi_I (chi zeta0 = mu zeta, cumulants kept), chi_II (Grad, impurity in
+    /// simple shear), chi_HCS (zeta0 = zeta, Maxwellian).
     Chi(ChiFlags),
-    /// The three NS tracer diffusion coefficients (mass flux j0 = -(m0/nu)[D grad n0 +
-    /// D_p grad p + D_T grad T], reduced): D_star, Dp_star, DT_star at the chosen Sonine
-    /// level(s), with chi of the chosen case (or --chi).
+    /// The three NS tracer diffusion coefficients D0*, Dp*, DT*
+    ///
+    /// j0 = -m0 n0 (D0 grad ln x0 + Dp grad ln p + DT grad ln T), x0 = n0/n, reduced
+    /// D* = m nu D/T, white-noise heated dilute gas, with chi of --case (or --chi).
+    /// Columns: case, chi, D0_star_<level>, Dp_star_<level>, DT_star_<level> for
+    /// level = first, modified, second.
     Diffusion(DiffusionFlags),
-    /// Thermal diffusion factor Lambda = -(d ln(n0/n)/dy)/(d ln T/dy) in the bulk (uniform
-    /// pressure), with chi of the chosen case (or --chi). Lambda > 0: impurity to the cold
-    /// wall. Columns: chi, Lambda_first, Lambda_modified, Lambda_second.
+    /// Thermal diffusion factor Lambda (bulk; > 0: impurity to the cold wall)
+    ///
+    /// Lambda = -(d ln(n0/n)/dy)/(d ln T/dy) = DT*/D0* at zero impurity flux and uniform
+    /// pressure, with chi of --case (or --chi). Columns: case, chi, Lambda_first,
+    /// Lambda_modified, Lambda_second.
     #[command(name = "lambda-factor", alias = "thermal-diffusion")]
     LambdaFactor(DiffusionFlags),
-    /// Marginal segregation curve Lambda = 0 in the (omega, mu) plane: for each omega of
-    /// --omega, the mass ratio mu where Lambda changes sign (Case I or II chi).
-    /// Columns: mu_first, mu_modified, mu_second (empty if no sign change in [mu-min, mu-max]).
+    /// Marginal segregation curve Lambda = 0: omega list -> mu
+    ///
+    /// For each omega of --omega, the mass ratios mu in [1/20, 20] where Lambda changes sign
+    /// (chi of --case). One row per root: columns case, sonine, omega, root (index), mu (empty
+    /// when there is no sign change).
     Marginal(MarginalFlags),
 }
 
@@ -238,12 +265,6 @@ pub struct MarginalFlags {
     /// Sonine level of the curve.
     #[arg(long, value_enum, default_value_t = SonineArg::All)]
     pub sonine: SonineArg,
-    /// Lower end of the mu search interval (> 0).
-    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
-    pub mu_min: f64,
-    /// Upper end of the mu search interval (> mu-min).
-    #[arg(long, default_value_t = 100.0, allow_hyphen_values = true)]
-    pub mu_max: f64,
 }
 
 /// Run `granseg theory`.

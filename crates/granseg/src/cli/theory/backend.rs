@@ -1,16 +1,14 @@
 //! The one place where `granseg theory` calls the theory crate's impurity, diffusion and
-//! shear modules (thin adapters; no formulas here). Quantities whose module is not
-//! available yet return an error that the tables show as an empty cell.
+//! shear modules (thin adapters; no formulas here). Errors are passed on as text and shown
+//! as empty cells with a warning.
 
 use granseg_core::{Dimension, Mechanics};
-use granseg_theory::shear;
+use granseg_theory::diffusion::{self, SonineApproximation, TracerOptions};
+use granseg_theory::gas::transport::CumulantCorrection;
+use granseg_theory::{impurity, shear};
 
 /// A theory value or the reason it could not be computed.
 pub type R<T = f64> = Result<T, String>;
-
-fn missing<T>(what: &str) -> R<T> {
-    Err(format!("{what} is not available yet in granseg-theory"))
-}
 
 /// Sonine level of the tracer diffusion coefficients.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -86,45 +84,73 @@ pub fn shear(d: Dimension, alpha: f64) -> R<Shear> {
     })
 }
 
-/// Reduced impurity cooling rate `zeta0*` at temperature ratio `chi`.
-pub fn zeta0(m: &Mechanics, chi: f64) -> R {
-    let _ = (m, chi);
-    missing("the impurity cooling rate zeta0")
+/// The impurity's zeroth-order state at `chi` in the white-noise heated gas:
+/// `(a0, zeta0* with cumulants, zeta0* Maxwellian)` ([`impurity::zeroth_order`],
+/// [`impurity::cooling_rate_maxwellian`]).
+pub fn zeta0(m: &Mechanics, chi: f64) -> R<[f64; 3]> {
+    let z = impurity::zeroth_order(m, chi, CumulantCorrection::FirstSonine).map_err(s)?;
+    let zm = impurity::cooling_rate_maxwellian(m, chi).map_err(s)?;
+    Ok([z.a0, z.zeta0, zm])
 }
 
-/// Temperature ratio from the given source.
+/// Temperature ratio from the given source: Case I [`impurity::temperature_ratio_white_noise`]
+/// (cumulants kept), Case II [`shear::temperature_ratio`], HCS [`impurity::temperature_ratio_hcs`].
 pub fn chi(m: &Mechanics, source: ChiSource) -> R {
-    let _ = m;
     match source {
-        ChiSource::I => missing("chi_I"),
-        ChiSource::II => shear::temperature_ratio(m).map_err(|e| e.to_string()),
-        ChiSource::Hcs => missing("chi_HCS"),
+        ChiSource::I => {
+            impurity::temperature_ratio_white_noise(m, CumulantCorrection::FirstSonine).map_err(s)
+        }
+        ChiSource::II => shear::temperature_ratio(m).map_err(s),
+        ChiSource::Hcs => impurity::temperature_ratio_hcs(m).map_err(s),
     }
 }
 
-/// The reduced tracer diffusion coefficients `(D*, D_p*, D_T*)` at temperature ratio `chi`.
+fn options(level: Level) -> TracerOptions {
+    TracerOptions::new(match level {
+        Level::First => SonineApproximation::FirstStandard,
+        Level::Modified => SonineApproximation::FirstModified,
+        Level::Second => SonineApproximation::Second,
+    })
+}
+
+/// The reduced tracer diffusion coefficients `(D0*, D_p*, D_T*)` at temperature ratio `chi`
+/// ([`diffusion::tracer_diffusion`]).
 pub fn diffusion(m: &Mechanics, chi: f64, level: Level) -> R<[f64; 3]> {
-    let _ = (m, chi, level);
-    missing("the tracer diffusion coefficients")
+    let t = diffusion::tracer_diffusion(m, chi, options(level)).map_err(s)?;
+    Ok([t.d0, t.dp, t.dt])
 }
 
-/// The thermal diffusion factor `Lambda` at temperature ratio `chi`.
+/// The thermal diffusion factor `Lambda` at temperature ratio `chi`
+/// ([`diffusion::thermal_diffusion_factor`]).
 pub fn thermal_diffusion_factor(m: &Mechanics, chi: f64, level: Level) -> R {
-    let _ = (m, chi, level);
-    missing("the thermal diffusion factor Lambda")
+    diffusion::thermal_diffusion_factor(m, chi, options(level)).map_err(s)
 }
 
-/// The mass ratio `mu` on the marginal curve `Lambda = 0` at `(d, alpha, alpha0, omega)`,
-/// searched in `[mu_min, mu_max]`, with the temperature ratio of `source`.
-pub fn marginal_mu(
+/// The mass ratios `mu` on the marginal curve `Lambda = 0` for each `omega`
+/// ([`diffusion::marginal_curve`], `mu` scanned in `[MU_MIN, MU_MAX]`), with the temperature
+/// ratio of `source`.
+pub fn marginal(
     d: Dimension,
     alpha: f64,
     alpha0: f64,
-    omega: f64,
+    omegas: &[f64],
     source: ChiSource,
     level: Level,
-    mu_range: (f64, f64),
-) -> R {
-    let _ = (d, alpha, alpha0, omega, source, level, mu_range);
-    missing("the marginal segregation curve")
+) -> R<Vec<(f64, Vec<f64>)>> {
+    let chi = move |m: &Mechanics| -> granseg_theory::Result<f64> {
+        match source {
+            ChiSource::I => {
+                impurity::temperature_ratio_white_noise(m, CumulantCorrection::FirstSonine)
+            }
+            ChiSource::II => shear::temperature_ratio(m),
+            ChiSource::Hcs => impurity::temperature_ratio_hcs(m),
+        }
+    };
+    let curve =
+        diffusion::marginal_curve(d, alpha, alpha0, omegas, options(level), &chi).map_err(s)?;
+    Ok(curve.into_iter().map(|p| (p.omega, p.mu)).collect())
+}
+
+fn s(e: granseg_theory::TheoryError) -> String {
+    e.to_string()
 }

@@ -351,19 +351,29 @@ fn mech_table(
 pub fn zeta0(a: &Zeta0Flags) -> anyhow::Result<Table> {
     let chis = parse_list("chi", &a.chi, Domain::Positive).map_err(input_error)?;
     let (mut t, points) = mech_table(
-        "Reduced impurity cooling rate zeta0* = zeta0/nu",
+        "Reduced impurity cooling rate zeta0* = zeta0/nu (white-noise heated gas)",
         &a.imp,
         1,
-        &["chi", "zeta0_star"],
+        &["chi", "a0", "zeta0_star", "zeta0_star_maxwell"],
     )?;
     for m in &points {
         for &chi in &chis {
             let mut row = mechanics_values(m);
             row.push(chi.into());
-            row.push(cell(backend::zeta0(m, chi), "zeta0_star", &MechAt(m)));
+            match backend::zeta0(m, chi) {
+                Ok(v) => row.extend(v.iter().map(|&x| Value::Num(x))),
+                Err(e) => {
+                    warn("zeta0_star", &e, &MechAt(m));
+                    row.extend([Value::Missing, Value::Missing, Value::Missing]);
+                }
+            }
             t.push(row);
         }
     }
+    t.note(
+        "a0: impurity fourth cumulant at chi; zeta0_star keeps a2 and a0 (first Sonine); \
+         zeta0_star_maxwell: Maxwellian impurity and gas.",
+    );
     Ok(t)
 }
 
@@ -416,7 +426,7 @@ pub fn diffusion(a: &DiffusionFlags) -> anyhow::Result<Table> {
     let lv = levels(a.sonine);
     let mut cols = vec!["case".to_string(), "chi".to_string()];
     for l in &lv {
-        for q in ["D_star", "Dp_star", "DT_star"] {
+        for q in ["D0_star", "Dp_star", "DT_star"] {
             cols.push(format!("{q}_{}", l.name()));
         }
     }
@@ -449,8 +459,8 @@ pub fn diffusion(a: &DiffusionFlags) -> anyhow::Result<Table> {
         }
     }
     t.note(
-        "j0 = -(m0/nu)(D grad n0 + D_p grad p + D_T grad T); coefficients reduced as in \
-         granseg_theory::diffusion.",
+        "j0 = -m0 n0 (D0 grad ln x0 + Dp grad ln p + DT grad ln T), x0 = n0/n; \
+         reduced D* = m nu D/T; Lambda = DT/D0.",
     );
     Ok(t)
 }
@@ -491,63 +501,78 @@ pub fn lambda_factor(a: &DiffusionFlags) -> anyhow::Result<Table> {
 
 /// `granseg theory marginal`.
 pub fn marginal(a: &MarginalFlags) -> anyhow::Result<Table> {
-    let (lo, hi) = (a.mu_min, a.mu_max);
-    if !(lo.is_finite() && lo > 0.0) {
-        return Err(input_error(format!(
-            "invalid mu-min = {lo}: must be finite and > 0"
-        )));
-    }
-    if !(hi.is_finite() && hi > lo) {
-        return Err(input_error(format!(
-            "invalid mu-max = {hi}: must be finite and > mu-min = {lo}"
-        )));
-    }
     let imp = ImpurityFlags {
         gas: a.gas.clone(),
         alpha0: a.alpha0.clone(),
         mu: "1".into(),
-        omega: a.omega.clone(),
+        omega: "1".into(),
     };
-    let points = imp.points_with_mu(None).map_err(input_error)?;
+    // (d, alpha, alpha0) triples; the omega list is passed whole to the curve
+    let bases = imp.points_with_mu(None).map_err(input_error)?;
+    let omegas = parse_list("omega", &a.omega, Domain::Positive).map_err(input_error)?;
     let srcs = match a.case {
         CaseArg::All => vec![ChiSource::I, ChiSource::II],
         c => sources(c),
     };
     let lv = levels(a.sonine);
-    let mut cols: Vec<String> = ["d", "alpha", "alpha0", "omega", "case"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    cols.extend(lv.iter().map(|l| format!("mu_{}", l.name())));
+    let cols = [
+        "d", "alpha", "alpha0", "case", "sonine", "omega", "root", "mu",
+    ];
     let mut t = Table::new(cols)
         .with_title(format!(
-            "Marginal segregation curve Lambda = 0: mu(omega), searched in [{lo}, {hi}]"
+            "Marginal segregation curve Lambda = 0 in the (omega, mu) plane (mu in [{}, {}])",
+            granseg_theory::diffusion::MU_MIN,
+            granseg_theory::diffusion::MU_MAX
         ))
-        .with_inputs(5);
-    for m in &points {
+        .with_inputs(6);
+    for m in &bases {
         for &s in &srcs {
-            let mut row: Vec<Value> = vec![
-                m.d.get().into(),
-                m.alpha.into(),
-                m.impurity.alpha0.into(),
-                m.impurity.omega.into(),
-                s.name().into(),
-            ];
             for &l in &lv {
-                let r = backend::marginal_mu(
-                    m.d,
-                    m.alpha,
-                    m.impurity.alpha0,
-                    m.impurity.omega,
-                    s,
-                    l,
-                    (lo, hi),
-                );
-                row.push(cell(r, &format!("mu_{}", l.name()), &MechAt(m)));
+                let head = |omega: f64| -> Vec<Value> {
+                    vec![
+                        m.d.get().into(),
+                        m.alpha.into(),
+                        m.impurity.alpha0.into(),
+                        s.name().into(),
+                        l.name().into(),
+                        omega.into(),
+                    ]
+                };
+                match backend::marginal(m.d, m.alpha, m.impurity.alpha0, &omegas, s, l) {
+                    Ok(curve) => {
+                        for (omega, mus) in curve {
+                            if mus.is_empty() {
+                                let mut row = head(omega);
+                                row.extend([Value::Missing, Value::Missing]);
+                                t.push(row);
+                            }
+                            for (k, mu) in mus.into_iter().enumerate() {
+                                let mut row = head(omega);
+                                row.extend([Value::Int(k as i64 + 1), mu.into()]);
+                                t.push(row);
+                            }
+                        }
+                    }
+                    Err(e) => {
+                        warn(
+                            &format!("marginal curve ({}, case {})", l.name(), s.name()),
+                            &e,
+                            &format!(
+                                "d = {}, alpha = {}, alpha0 = {}",
+                                m.d, m.alpha, m.impurity.alpha0
+                            ),
+                        );
+                        for &omega in &omegas {
+                            let mut row = head(omega);
+                            row.extend([Value::Missing, Value::Missing]);
+                            t.push(row);
+                        }
+                    }
+                }
             }
-            t.push(row);
         }
     }
-    t.note("Empty: no sign change of Lambda in the mu interval at that omega.");
+    t.note("root: index of the root at that omega (empty when Lambda has no sign change).");
+    t.note("Lambda > 0 (impurity to the cold wall) on one side of the curve, < 0 on the other.");
     Ok(t)
 }
