@@ -134,7 +134,10 @@ fn mc_elements<const D: usize>(mu: f64, chi: f64, alpha0: f64, n: usize, seed: u
 }
 
 fn check_point(d: Dimension, mu: f64, chi: f64, alpha0: f64, seed: u64) -> f64 {
-    let n = 400_000;
+    check_point_n(d, mu, chi, alpha0, seed, 400_000)
+}
+
+fn check_point_n(d: Dimension, mu: f64, chi: f64, alpha0: f64, seed: u64, n: usize) -> f64 {
     let acc = match d {
         Dimension::Two => mc_elements::<2>(mu, chi, alpha0, n, seed),
         Dimension::Three => mc_elements::<3>(mu, chi, alpha0, n, seed),
@@ -158,8 +161,15 @@ fn check_point(d: Dimension, mu: f64, chi: f64, alpha0: f64, seed: u64) -> f64 {
         }
     }
     let mut worst: f64 = 0.0;
+    let mut worst_rel: f64 = 0.0;
+    let mut n_rel = 0;
     for k in 0..NELEM {
         let (m, se) = acc.mean_se(k);
+        if se < 0.01 * exact[k].abs() {
+            // well-resolved elements: relative deviation
+            worst_rel = worst_rel.max(((m - exact[k]) / exact[k]).abs());
+            n_rel += 1;
+        }
         let z = (m - exact[k]) / (se + 1e-12 * exact[k].abs() + 1e-14);
         worst = worst.max(z.abs());
         assert!(
@@ -168,6 +178,9 @@ fn check_point(d: Dimension, mu: f64, chi: f64, alpha0: f64, seed: u64) -> f64 {
             exact[k]
         );
     }
+    println!(
+        "d={d} mu={mu} chi={chi} alpha0={alpha0}: max |z| = {worst:.2}, max relative deviation {worst_rel:.2e} over the {n_rel} elements with SE < 1%"
+    );
     worst
 }
 
@@ -187,6 +200,19 @@ fn collision_elements_match_monte_carlo_d2() {
     w = w.max(check_point(Dimension::Two, 0.3, 0.8, 0.85, 22));
     w = w.max(check_point(Dimension::Two, 6.0, 0.6, 0.4, 23));
     println!("d = 2: largest |MC - exact|/SE over 3 x 60 elements = {w:.2}");
+}
+
+/// Long version (run with `--ignored`): 4e7 samples per point, same six points.
+#[test]
+#[ignore]
+fn collision_elements_match_monte_carlo_long() {
+    let n = 40_000_000;
+    check_point_n(Dimension::Three, 2.5, 1.4, 0.7, 111, n);
+    check_point_n(Dimension::Three, 0.3, 0.8, 0.85, 112, n);
+    check_point_n(Dimension::Three, 4.0, 2.2, 0.5, 113, n);
+    check_point_n(Dimension::Two, 2.5, 1.4, 0.7, 121, n);
+    check_point_n(Dimension::Two, 0.3, 0.8, 0.85, 122, n);
+    check_point_n(Dimension::Two, 6.0, 0.6, 0.4, 123, n);
 }
 
 #[test]

@@ -111,3 +111,44 @@ fn print_timings() {
         pts.iter().map(|p| p.mu.len()).sum::<usize>()
     );
 }
+
+#[test]
+#[ignore]
+fn print_case_ii_table() {
+    println!("mu chi_II | Lambda(chi_II): std mod second | D0* DT* Dp* (second, chi_I)");
+    for mu in [0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0] {
+        let m = Mechanics::new(3, 0.9, 0.9, mu, 1.0).unwrap();
+        let chi2 = granseg_theory::shear::impurity::temperature_ratio(&m).unwrap();
+        let l: Vec<f64> = SonineApproximation::ALL
+            .iter()
+            .map(|&s| thermal_diffusion_factor(&m, chi2, TracerOptions::new(s)).unwrap())
+            .collect();
+        let chi = temperature_ratio_white_noise(&m, CumulantCorrection::FirstSonine).unwrap();
+        let t = tracer_diffusion(&m, chi, TracerOptions::new(SonineApproximation::Second)).unwrap();
+        println!(
+            "{mu:6} {chi2:.6} | {:+.6} {:+.6} {:+.6} | {:.5} {:+.5} {:+.5}",
+            l[0], l[1], l[2], t.d0, t.dt, t.dp
+        );
+    }
+    for s in SonineApproximation::ALL {
+        let pts = marginal_curve_case_i(
+            granseg_core::Dimension::Three,
+            0.8,
+            0.8,
+            &[0.5, 0.75, 1.0, 1.5, 2.0, 3.0],
+            TracerOptions::new(s),
+        )
+        .unwrap();
+        let v: Vec<String> = pts
+            .iter()
+            .map(|p| {
+                format!(
+                    "w={}: {:?}",
+                    p.omega,
+                    p.mu.iter().map(|m| format!("{m:.4}")).collect::<Vec<_>>()
+                )
+            })
+            .collect();
+        println!("marginal alpha=alpha0=0.8 dilute {s:?}: {}", v.join("; "));
+    }
+}
