@@ -15,7 +15,7 @@
 
 use granseg_core::{Dimension, Mechanics};
 use granseg_theory::diffusion::enskog::{
-    DenseGas, MarginalSearch, TemperatureRatio, diffusion_coefficients,
+    DenseGas, EnskogSonine, MarginalSearch, TemperatureRatio, diffusion_coefficients,
     diffusion_coefficients_with_ratio, gas_kinetic_heat_coefficients, impurity_cooling_rate,
     marginal_mass_ratio, temperature_ratio_white_noise, temperature_ratio_white_noise_state,
 };
@@ -50,7 +50,7 @@ fn identical_impurity_has_chi_one_and_lambda_zero_exactly() {
                         r.chi
                     );
                     assert!(r.dlnchi_dlnphi.abs() < 1e-12, "{}", r.dlnchi_dlnphi);
-                    for lv in SonineApproximation::ALL {
+                    for lv in EnskogSonine::ALL_WITH_VELOCITY_ONLY {
                         let t = diffusion_coefficients(&m, phi, lv, c).unwrap();
                         assert!(
                             t.lambda.abs() < 1e-12,

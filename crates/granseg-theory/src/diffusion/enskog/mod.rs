@@ -73,6 +73,70 @@ use crate::impurity::a0_raw;
 use granseg_core::numerics::{brent, sign_changes};
 use granseg_core::{CoreError, Dimension, Impurity, Mechanics};
 
+/// Level of the first-order solution.
+///
+/// [`EnskogSonine::Tracer`] are the three levels of the dilute theory (PHYSICS.md section 7:
+/// the impurity's `V0 S` term is kept together with the gas's thermal force); these are the
+/// physical levels and [`EnskogSonine::ALL`].
+/// [`EnskogSonine::VelocityOnly`] is the one-polynomial truncation `f0^(1) = f0_M w V0.A_0`,
+/// which must then also drop the thermal force (keeping it without the impurity's own `V0 S`
+/// term breaks the identical-impurity check). It satisfies `Lambda = 0` for an identical
+/// impurity exactly, but its `Lambda` vanishes identically in the dilute limit (the pitfall of
+/// PHYSICS.md section 7), so at finite `phi` it only contains the effects of the nonlocal
+/// (collisional-transfer) source and of `chi(phi)`; the weight does not change `Lambda` at this
+/// level. Provided for comparison (it shows how far a truncation that ignores the heat-flux
+/// coupling is from the three consistent levels), not as a prediction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EnskogSonine {
+    /// One of the dilute module's levels (`{V0, V0 S}` or `{V0, V0 S, V0 S^(2)}` plus thermal force).
+    Tracer(SonineApproximation),
+    /// `f0^(1) = f0_M V0.A_0` (`modified = false`, Maxwellian weight) or
+    /// `f0_M (1 + a0 S2) V0.A_0` (`modified = true`); no thermal force.
+    VelocityOnly {
+        /// Weight `1 + a0 S2(c0^2)` instead of 1.
+        modified: bool,
+    },
+}
+
+impl From<SonineApproximation> for EnskogSonine {
+    fn from(s: SonineApproximation) -> Self {
+        EnskogSonine::Tracer(s)
+    }
+}
+
+impl EnskogSonine {
+    /// The three consistent levels of the dilute theory.
+    pub const ALL: [EnskogSonine; 3] = [
+        EnskogSonine::Tracer(SonineApproximation::FirstStandard),
+        EnskogSonine::Tracer(SonineApproximation::FirstModified),
+        EnskogSonine::Tracer(SonineApproximation::Second),
+    ];
+
+    /// The five levels: velocity-only standard and modified, then the three of [`Self::ALL`].
+    pub const ALL_WITH_VELOCITY_ONLY: [EnskogSonine; 5] = [
+        EnskogSonine::VelocityOnly { modified: false },
+        EnskogSonine::VelocityOnly { modified: true },
+        EnskogSonine::Tracer(SonineApproximation::FirstStandard),
+        EnskogSonine::Tracer(SonineApproximation::FirstModified),
+        EnskogSonine::Tracer(SonineApproximation::Second),
+    ];
+
+    fn n_impurity(self) -> usize {
+        match self {
+            EnskogSonine::Tracer(s) => s.n_impurity(),
+            EnskogSonine::VelocityOnly { .. } => 1,
+        }
+    }
+
+    fn modified(self) -> bool {
+        match self {
+            EnskogSonine::Tracer(s) => s.modified(),
+            EnskogSonine::VelocityOnly { modified } => modified,
+        }
+    }
+}
+
 /// The Enskog-Lorentz tracer diffusion coefficients and the thermal diffusion factor at one
 /// state.
 ///
@@ -303,7 +367,7 @@ pub fn diffusion_coefficients_with_ratio(
     mech: &Mechanics,
     phi: f64,
     ratio: TemperatureRatio,
-    level: SonineApproximation,
+    level: impl Into<EnskogSonine>,
     cumulants: CumulantCorrection,
 ) -> Result<EnskogTracerDiffusion> {
     mech.validate()?;
@@ -323,9 +387,16 @@ pub fn diffusion_coefficients_with_ratio(
             mech.alpha, imp.alpha0, imp.mu, imp.omega, ratio.chi
         ),
     };
+    let level: EnskogSonine = level.into();
     let gas = match level {
-        SonineApproximation::FirstStandard => gas_modes_standard(&s, mech.alpha, cumulants)?,
-        _ => gas_modes_self_consistent(&s, level).ok_or_else(singular)?,
+        EnskogSonine::Tracer(SonineApproximation::FirstStandard) => {
+            gas_modes_standard(&s, mech.alpha, cumulants)?
+        }
+        EnskogSonine::Tracer(lv) => gas_modes_self_consistent(&s, lv).ok_or_else(singular)?,
+        EnskogSonine::VelocityOnly { .. } => GasModes {
+            b_n: [0.0; 3],
+            b_t: [0.0; 3],
+        },
     };
     let chi = ratio.chi;
     let x = chi / imp.mu;
@@ -407,7 +478,7 @@ pub fn diffusion_coefficients_with_ratio(
 pub fn diffusion_coefficients(
     mech: &Mechanics,
     phi: f64,
-    level: SonineApproximation,
+    level: impl Into<EnskogSonine>,
     cumulants: CumulantCorrection,
 ) -> Result<EnskogTracerDiffusion> {
     let ratio = temperature_ratio_white_noise_state(mech, phi, cumulants)?;
@@ -421,7 +492,7 @@ pub fn diffusion_coefficients(
 pub fn thermal_diffusion_factor(
     mech: &Mechanics,
     phi: f64,
-    level: SonineApproximation,
+    level: impl Into<EnskogSonine>,
     cumulants: CumulantCorrection,
 ) -> Result<f64> {
     Ok(diffusion_coefficients(mech, phi, level, cumulants)?.lambda)
@@ -462,10 +533,11 @@ pub fn marginal_mass_ratios(
     alpha0: f64,
     omega: f64,
     phi: f64,
-    level: SonineApproximation,
+    level: impl Into<EnskogSonine>,
     cumulants: CumulantCorrection,
     search: MarginalSearch,
 ) -> Result<Vec<f64>> {
+    let level: EnskogSonine = level.into();
     Mechanics::new(d.get(), alpha, alpha0, 1.0, omega)?;
     crate::gas::contact::check_volume_fraction(d, phi)?;
     if !(search.mu_min > 0.0 && search.mu_max > search.mu_min && search.mu_max.is_finite()) {
@@ -513,10 +585,11 @@ pub fn marginal_mass_ratio(
     alpha0: f64,
     omega: f64,
     phi: f64,
-    level: SonineApproximation,
+    level: impl Into<EnskogSonine>,
     cumulants: CumulantCorrection,
     search: MarginalSearch,
 ) -> Result<f64> {
+    let level: EnskogSonine = level.into();
     let roots = marginal_mass_ratios(d, alpha, alpha0, omega, phi, level, cumulants, search)?;
     roots
         .into_iter()
@@ -530,39 +603,43 @@ pub fn marginal_mass_ratio(
         })
 }
 
-/// One point of the marginal curve: `omega` and the marginal `mu` at each Sonine level
+/// One point of the marginal curve: `omega` and the marginal `mu` at each requested level
 /// (`None` where no root was found).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MarginalPoint {
     /// Diameter ratio.
     pub omega: f64,
-    /// `mu` at `FirstStandard`, `FirstModified`, `Second`.
-    pub mu: [Option<f64>; 3],
+    /// `(level, mu)` in the order of the `levels` argument of [`marginal_curve`].
+    pub mu: Vec<(EnskogSonine, Option<f64>)>,
 }
 
 /// The marginal curve `Lambda = 0` in the `(omega, mu)` plane at `(d, alpha, alpha0, phi)` for
-/// each `omega` of `omegas`, all three Sonine levels ([`marginal_mass_ratio`]).
+/// each `omega` of `omegas` and each level of `levels` (for example [`EnskogSonine::ALL`], or
+/// `SonineApproximation::ALL` converted), from [`marginal_mass_ratio`].
 ///
 /// Errors: invalid parameters (named); a level without a root at some `omega` is `None`.
+#[allow(clippy::too_many_arguments)]
 pub fn marginal_curve(
     d: Dimension,
     alpha: f64,
     alpha0: f64,
     phi: f64,
     omegas: &[f64],
+    levels: &[EnskogSonine],
     cumulants: CumulantCorrection,
     search: MarginalSearch,
 ) -> Result<Vec<MarginalPoint>> {
     let mut out = Vec::with_capacity(omegas.len());
     for &omega in omegas {
-        let mut mu = [None; 3];
-        for (k, level) in SonineApproximation::ALL.into_iter().enumerate() {
-            mu[k] =
+        let mut mu = Vec::with_capacity(levels.len());
+        for &level in levels {
+            let r =
                 match marginal_mass_ratio(d, alpha, alpha0, omega, phi, level, cumulants, search) {
                     Ok(m) => Some(m),
                     Err(TheoryError::NoSolution { .. }) => None,
                     Err(e) => return Err(e),
                 };
+            mu.push((level, r));
         }
         out.push(MarginalPoint { omega, mu });
     }
