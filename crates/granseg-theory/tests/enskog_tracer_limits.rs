@@ -270,3 +270,45 @@ fn elastic_lorentz_limit_is_minus_five_thirteenths() {
         .lambda;
     assert!(l2 < -5.0 / 13.0 && l2 > -0.5, "{l2}");
 }
+
+/// Elastic dense hard spheres, one-polynomial level: the tracer diffusion coefficient is
+/// Chapman and Cowling's first approximation divided by the contact value (Enskog),
+/// `D0 = 3/(8 n sigma_bar^2 g0) sqrt(T (m + m0)/(2 pi m m0))`; for disks
+/// `D0 = 1/(2 n sigma_bar g0) sqrt(T (m + m0)/(2 pi m m0))` (Gass 1971 for `m0 = m`:
+/// `(1/(2 n sigma g)) sqrt(T/(pi m))`); in the reduced units of the module `D0* = nu D0 m/T`,
+/// `nu = n p*/eta0`.
+#[test]
+fn elastic_enskog_tracer_diffusion_is_chapman_cowling_over_g0() {
+    use granseg_theory::gas::units::eta0;
+    for d in [Dimension::Two, Dimension::Three] {
+        for &(mu, om) in &[(0.25, 0.5), (1.0, 1.0), (3.0, 1.7)] {
+            for phi in [0.01, 0.1, 0.3] {
+                let m = mech(d.get(), 1.0, 1.0, mu, om);
+                for modified in [false, true] {
+                    let t = diffusion_coefficients(
+                        &m,
+                        phi,
+                        EnskogSonine::VelocityOnly { modified },
+                        CumulantCorrection::FirstSonine,
+                    )
+                    .unwrap();
+                    let n = phi / d.particle_volume(1.0);
+                    let sbar = 0.5 * (1.0 + om);
+                    let g0 = t.gas.g0;
+                    let pref = match d {
+                        Dimension::Three => 3.0 / (8.0 * n * sbar * sbar * g0),
+                        Dimension::Two => 1.0 / (2.0 * n * sbar * g0),
+                    };
+                    let d0 = pref * ((1.0 + mu) / (2.0 * std::f64::consts::PI * mu)).sqrt();
+                    let nu = n * t.gas.p_star / eta0(d, 1.0, 1.0, 1.0);
+                    assert!(
+                        (t.d0 - nu * d0).abs() < 1e-12 * t.d0,
+                        "mu={mu} om={om} phi={phi}: {} vs {}",
+                        t.d0,
+                        nu * d0
+                    );
+                }
+            }
+        }
+    }
+}
