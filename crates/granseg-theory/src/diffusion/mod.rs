@@ -36,7 +36,8 @@
 //!
 //! # Enskog extension (issue 4)
 //!
-//! [`TracerOptions::phi`] is the volume fraction; only `phi = 0` is implemented. The Enskog
+//! [`TracerOptions::phi`] is the volume fraction; only `phi = 0` is implemented here (the
+//! Enskog-Lorentz version lives in [`enskog`], built on the same elements). The Enskog
 //! version multiplies the collision elements by the contact value `chi_0(phi)`, adds the
 //! collisional-transfer contributions to the sources and uses the dense equation of state in
 //! the uniform-pressure condition; the element/source structure ([`ElementSet`]-like
