@@ -126,8 +126,21 @@ fn sample<const D: usize>(
 
 #[allow(clippy::needless_range_loop)]
 fn check<const D: usize>(mu: f64, chi: f64, alpha0: f64, omega: f64, phi: f64, seed: u64) {
+    check_n::<D>(mu, chi, alpha0, omega, phi, seed, 1_500_000);
+}
+
+#[allow(clippy::needless_range_loop)]
+fn check_n<const D: usize>(
+    mu: f64,
+    chi: f64,
+    alpha0: f64,
+    omega: f64,
+    phi: f64,
+    seed: u64,
+    samples: usize,
+) {
     let d = Dimension::new(D as u32).unwrap();
-    let (mean, err) = sample::<D>(mu, chi, alpha0, omega, phi, 1_500_000, seed);
+    let (mean, err) = sample::<D>(mu, chi, alpha0, omega, phi, samples, seed);
     let beta = (1.0 + alpha0) / (1.0 + mu);
     let e = nonlocal_elements(d, chi / mu, beta);
     // d ln g0 / d ln phi by an independent central difference of the gas helper's g0
@@ -175,4 +188,13 @@ fn nonlocal_elements_against_monte_carlo_disks() {
 fn nonlocal_elements_against_monte_carlo_spheres() {
     check::<3>(2.5, 1.3, 0.7, 1.6, 0.2, 3);
     check::<3>(0.3, 0.8, 0.9, 0.6, 0.1, 4);
+}
+
+#[test]
+#[ignore = "long run (2e7 samples per point) for the residual table"]
+fn nonlocal_elements_against_monte_carlo_long() {
+    check_n::<2>(2.5, 1.3, 0.7, 1.6, 0.2, 11, 20_000_000);
+    check_n::<2>(0.3, 0.8, 0.9, 0.6, 0.1, 12, 20_000_000);
+    check_n::<3>(2.5, 1.3, 0.7, 1.6, 0.2, 13, 20_000_000);
+    check_n::<3>(0.3, 0.8, 0.9, 0.6, 0.1, 14, 20_000_000);
 }
