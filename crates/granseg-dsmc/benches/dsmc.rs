@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! `cargo bench -p granseg-dsmc`: the issue-3 DSMC benchmark (elastic Fourier
 //! flow, d = 3, T+/T- = 2, h = 30 mfp, 200 cells, dt = 0.07 mft), 1 and 2
 //! threads at 2e5 and 1e6 particles, best of `GRANSEG_BENCH_REPEATS` (default 3).

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! Case II feedback demo: `cargo run --release --example case2 -- N h alpha`.
 use granseg_analysis::profile::field;
 use granseg_dsmc::config::DriveKind;

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 fn main() {
     let n: u64 = std::env::args()
         .nth(1)

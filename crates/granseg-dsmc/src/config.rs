@@ -169,9 +169,10 @@ pub struct DriveConfig {
     /// Case II: feedback exponent `g` in `U <- U R^(-g/2)`, `R` = bulk heating/cooling, in (0, 1].
     #[serde(default = "default_gain")]
     pub feedback_gain: f64,
-    /// Case II: central fraction of the slab used as bulk for the feedback, in (0, 1].
-    #[serde(default = "default_bulk_fraction")]
-    pub bulk_fraction: f64,
+    /// Case II: bulk window of the feedback, leaving out this many mean free
+    /// paths (at the mean density) next to each wall (default 3).
+    #[serde(default = "default_bulk_margin")]
+    pub bulk_margin: f64,
 }
 
 impl Default for DriveConfig {
@@ -183,7 +184,7 @@ impl Default for DriveConfig {
             relax_time: default_relax_time(),
             initial_wall_speed: None,
             feedback_gain: default_gain(),
-            bulk_fraction: default_bulk_fraction(),
+            bulk_margin: default_bulk_margin(),
         }
     }
 }
@@ -254,8 +255,8 @@ fn default_relax_time() -> f64 {
 fn default_gain() -> f64 {
     0.5
 }
-fn default_bulk_fraction() -> f64 {
-    0.6
+fn default_bulk_margin() -> f64 {
+    3.0
 }
 fn default_sample_every() -> u64 {
     1
@@ -458,11 +459,14 @@ impl DsmcConfig {
                 "in (0, 1]",
             ));
         }
-        if !(dr.bulk_fraction > 0.0 && dr.bulk_fraction <= 1.0) {
+        if !(dr.bulk_margin >= 0.0 && 2.0 * dr.bulk_margin * lam < 0.9 * h) {
             return Err(DsmcError::invalid(
-                "drive.bulk_fraction",
-                dr.bulk_fraction,
-                "in (0, 1]",
+                "drive.bulk_margin",
+                dr.bulk_margin,
+                format!(
+                    "in [0, {:.3}) mean free paths (less than 0.45 h)",
+                    0.45 * h / lam
+                ),
             ));
         }
         if let Some(z) = dr.zeta_star

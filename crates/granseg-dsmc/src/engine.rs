@@ -14,7 +14,7 @@
 use crate::collide::{CellOut, CellParams, SpeciesKernel, collide_cell, kick_gas, kick_test};
 use crate::config::{Derived, DriveKind, DsmcConfig, WallKind, XiSource};
 use crate::error::{DsmcError, Result};
-use crate::particles::{Grid, Particles, SortPlan, Wall, split_at_bounds};
+use crate::particles::{BlockOut, Grid, Particles, SortPlan, Wall, split_at_bounds, stream_block};
 use crate::sums::{
     self, FieldScale, Sums, add_gas_moments, add_imp_moments, gas_stride, imp_stride, rate_stride,
 };
@@ -74,9 +74,13 @@ pub struct SteadyState {
 }
 
 /// Positions and velocities of one particle set (velocities flattened, `D` per particle).
+/// Between steps the particles are sorted by the cells they occupied during the
+/// last collision stage (offsets `off`) and have already made the next free flight.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct ParticleState {
-    /// Positions along y, sorted by cell.
+    /// Cell offsets of the stored order (`cells + 1` values).
+    pub off: Vec<usize>,
+    /// Positions along y (after the next free flight).
     pub y: Vec<f64>,
     /// Velocities, `D` components per particle.
     pub v: Vec<f64>,
@@ -152,10 +156,8 @@ const PURPOSE_INIT: u64 = 7;
 
 struct BlockSlices<'a, const D: usize> {
     b: usize,
-    gas_y: &'a mut [f64],
-    gas: &'a mut [[f64; D]],
-    imp_y: Vec<&'a mut [f64]>,
-    imp: Vec<&'a mut [[f64; D]]>,
+    gas_out: BlockOut<'a, D>,
+    imp_out: Vec<BlockOut<'a, D>>,
     gmax: &'a mut [f64],
     gmax0: &'a mut [f64],
     ema_n: &'a mut [f64],
@@ -254,7 +256,7 @@ impl<const D: usize> Engine<D> {
             }
             Particles::new(y, v, mass, &grid)
         };
-        let gas = make(0, dv.n_gas, 1.0);
+        let mut gas = make(0, dv.n_gas, 1.0);
         let mut imp = Vec::new();
         let mut species = Vec::new();
         let mut masses = Vec::new();
@@ -286,6 +288,11 @@ impl<const D: usize> Engine<D> {
         let mft = dv.mean_free_time;
         let monitor_steps =
             ((cfg.numerics.monitor_interval.unwrap_or(5.0) * mft / dv.dt).round() as u64).max(1);
+        // free flight of step 0 (each step ends with the next free flight)
+        let mut wall_hits = gas.prestream(&grid, dv.dt, &walls, seed, 0, 0);
+        for (k, p) in imp.iter_mut().enumerate() {
+            wall_hits += p.prestream(&grid, dv.dt, &walls, seed, 0, 1 + k as u64);
+        }
         Ok(Engine {
             cfg: cfg.clone(),
             dv,
@@ -307,7 +314,10 @@ impl<const D: usize> Engine<D> {
             sampling: false,
             frozen: cfg.drive.kind != DriveKind::CaseIi || cfg.system.alpha >= 1.0,
             history: Vec::new(),
-            totals: Totals::default(),
+            totals: Totals {
+                wall_hits,
+                ..Totals::default()
+            },
             monitor_steps,
         })
     }
@@ -379,24 +389,21 @@ impl<const D: usize> Engine<D> {
     pub fn step(&mut self) {
         let dt = self.dv.dt;
         let step = self.step;
-        let (gplan, hits) = self
-            .gas
-            .stream_count(&self.grid, dt, &self.walls, self.seed, step, 0);
-        self.totals.wall_hits += hits;
+        // The particles were streamed at the end of the previous step (or in
+        // `new`); sort them, collide cell by cell and stream them again.
+        let gplan = self.gas.plan(&self.grid);
         self.totals.moves += self.gas.len() as u64;
-        let mut iplans = Vec::with_capacity(self.imp.len());
-        for (k, p) in self.imp.iter_mut().enumerate() {
-            let (plan, hits) =
-                p.stream_count(&self.grid, dt, &self.walls, self.seed, step, 1 + k as u64);
-            self.totals.wall_hits += hits;
+        let iplans: Vec<SortPlan> = self.imp.iter().map(|p| p.plan(&self.grid)).collect();
+        for p in &self.imp {
             self.totals.moves += p.len() as u64;
-            iplans.push(plan);
         }
+        let _ = dt;
         let sample_now = step.is_multiple_of(self.cfg.sampling.sample_every);
-        let bt = self.scatter_and_collide(sample_now, &gplan, &iplans);
-        self.gas.finish_sort(gplan);
+        let (bt, hits) = self.fused_pass(sample_now, &gplan, &iplans);
+        self.totals.wall_hits += hits;
+        self.gas.finish(gplan);
         for (p, plan) in self.imp.iter_mut().zip(iplans) {
-            p.finish_sort(plan);
+            p.finish(plan);
         }
         self.totals.collisions += bt.gas.collisions;
         self.totals.candidates += bt.gas.candidates;
@@ -419,12 +426,12 @@ impl<const D: usize> Engine<D> {
         }
     }
 
-    fn scatter_and_collide(
+    fn fused_pass(
         &mut self,
         sample_now: bool,
         gplan: &SortPlan,
         iplans: &[SortPlan],
-    ) -> BlockTotals {
+    ) -> (BlockTotals, u64) {
         let ns = self.species.len();
         let nb = self.grid.blocks();
         let gs = gas_stride(D);
@@ -436,17 +443,14 @@ impl<const D: usize> Engine<D> {
         let gas_off = &gplan.new_off;
         let imp_bounds: Vec<&[usize]> = iplans.iter().map(|p| &p.new_bounds[..]).collect();
         let imp_off: Vec<&[usize]> = iplans.iter().map(|p| &p.new_off[..]).collect();
-        let (gsrc, gy2, gv2) = self.gas.scatter_parts();
-        let mut gas_ych = split_at_bounds(gy2, gas_bounds).into_iter();
-        let mut gas_ch = split_at_bounds(gv2, gas_bounds).into_iter();
+        let (gsrc, gouts) = self.gas.fused_parts(&self.grid, gplan);
+        let mut gouts = gouts.into_iter();
         let mut isrc = Vec::with_capacity(iplans.len());
-        let mut imp_ych = Vec::with_capacity(iplans.len());
-        let mut imp_ch = Vec::with_capacity(iplans.len());
+        let mut iouts = Vec::with_capacity(iplans.len());
         for (p, plan) in self.imp.iter_mut().zip(iplans) {
-            let (src, y2, v2) = p.scatter_parts();
+            let (src, outs) = p.fused_parts(&self.grid, plan);
             isrc.push(src);
-            imp_ych.push(split_at_bounds(y2, &plan.new_bounds).into_iter());
-            imp_ch.push(split_at_bounds(v2, &plan.new_bounds).into_iter());
+            iouts.push(outs.into_iter());
         }
         let mut gmax = split_at_bounds(&mut self.gmax, &cb).into_iter();
         let mut gmax0 = split_at_bounds(&mut self.gmax0, &scaled(ns)).into_iter();
@@ -463,15 +467,10 @@ impl<const D: usize> Engine<D> {
         for b in 0..nb {
             work.push(BlockSlices {
                 b,
-                gas_y: gas_ych.next().unwrap_or_default(),
-                gas: gas_ch.next().unwrap_or_default(),
-                imp_y: imp_ych
+                gas_out: gouts.next().expect("one output per block"),
+                imp_out: iouts
                     .iter_mut()
-                    .map(|it| it.next().unwrap_or_default())
-                    .collect(),
-                imp: imp_ch
-                    .iter_mut()
-                    .map(|it| it.next().unwrap_or_default())
+                    .map(|it| it.next().expect("one output per block"))
                     .collect(),
                 gmax: gmax.next().unwrap_or_default(),
                 gmax0: gmax0.next().unwrap_or_default(),
@@ -513,14 +512,19 @@ impl<const D: usize> Engine<D> {
         let isrc = &isrc;
         let imp_bounds = &imp_bounds;
         let imp_off = &imp_off;
-        let results: Vec<BlockTotals> = work
+        let walls = &self.walls;
+        let masses = &self.masses;
+        let (seed, next, dt) = (self.seed, self.step + 1, self.dv.dt);
+        let results: Vec<(BlockTotals, u64)> = work
             .into_par_iter()
             .map(|mut w| {
-                gsrc.scatter_block(grid, gplan, w.b, w.gas_y, w.gas);
+                let b = w.b;
+                gsrc.scatter_block(grid, gplan, b, w.gas_out.y, w.gas_out.v);
                 for (k, src) in isrc.iter().enumerate() {
-                    src.scatter_block(grid, &iplans[k], w.b, &mut *w.imp_y[k], &mut *w.imp[k]);
+                    let o = &mut w.imp_out[k];
+                    src.scatter_block(grid, &iplans[k], b, o.y, o.v);
                 }
-                process_block(
+                let tot = process_block(
                     &ctx,
                     species,
                     &grid.block_start,
@@ -528,19 +532,56 @@ impl<const D: usize> Engine<D> {
                     gas_off,
                     imp_bounds,
                     imp_off,
-                    w,
-                )
+                    &mut w,
+                );
+                // free flight of the next step while the block is in cache
+                let o = &mut w.gas_out;
+                let key = (seed, next, b as u64, 1000);
+                let mut hits = stream_block(
+                    grid,
+                    b,
+                    gas_bounds[b],
+                    o.y,
+                    o.v,
+                    o.cell,
+                    o.counts,
+                    o.leavers,
+                    dt,
+                    walls,
+                    1.0,
+                    key,
+                );
+                for (k, o) in w.imp_out.iter_mut().enumerate() {
+                    let key = (seed, next, b as u64, 1001 + k as u64);
+                    hits += stream_block(
+                        grid,
+                        b,
+                        imp_bounds[k][b],
+                        o.y,
+                        o.v,
+                        o.cell,
+                        o.counts,
+                        o.leavers,
+                        dt,
+                        walls,
+                        masses[k],
+                        key,
+                    );
+                }
+                (tot, hits)
             })
             .collect();
+        let mut hits = 0;
         let mut t = BlockTotals::default();
-        for r in results {
+        for (r, h) in results {
+            hits += h;
             t.gas.collisions += r.gas.collisions;
             t.gas.candidates += r.gas.candidates;
             t.gas.violations += r.gas.violations;
             t.imp.collisions += r.imp.collisions;
             t.imp.violations += r.imp.violations;
         }
-        t
+        (t, hits)
     }
 
     fn scale(&self) -> FieldScale {
@@ -565,7 +606,12 @@ impl<const D: usize> Engine<D> {
         let energy = if cnt > 0.0 { e / cnt } else { 0.0 };
         let mut ratio = 0.0;
         if self.cfg.drive.kind == DriveKind::CaseIi {
-            ratio = bulk_heating_ratio(&prof, &self.ys(), self.dv.h, self.cfg.drive.bulk_fraction);
+            ratio = bulk_heating_ratio(
+                &prof,
+                &self.ys(),
+                self.dv.h,
+                self.cfg.drive.bulk_margin * self.dv.mean_free_path,
+            );
             if !self.frozen {
                 let u = self.walls[1].velocity;
                 let g = self.cfg.drive.feedback_gain;
@@ -714,6 +760,7 @@ impl<const D: usize> Engine<D> {
     /// The complete state for a checkpoint.
     pub fn state(&self) -> DsmcState {
         let ps = |p: &Particles<D>| ParticleState {
+            off: p.off.clone(),
             y: p.y.clone(),
             v: p.v.iter().flat_map(|v| v.iter().copied()).collect(),
         };
@@ -756,13 +803,21 @@ impl<const D: usize> Engine<D> {
                     p.v.chunks(D)
                         .map(|c| std::array::from_fn(|k| c[k]))
                         .collect();
-                let mut ps = Particles::new(p.y.clone(), v, mass, grid);
-                // keep the stored (sorted) order exactly
-                ps.y = p.y.clone();
-                ps.v =
-                    p.v.chunks(D)
-                        .map(|c| std::array::from_fn(|k| c[k]))
-                        .collect();
+                let n = p.y.len();
+                let off_ok = p.off.len() == grid.cells + 1
+                    && p.off[0] == 0
+                    && p.off[grid.cells] == n
+                    && p.off.windows(2).all(|w| w[0] <= w[1]);
+                if !off_ok {
+                    return Err(DsmcError::State(format!("{what}: bad cell offsets")));
+                }
+                if p.y.iter().chain(p.v.iter()).any(|x| !x.is_finite()) {
+                    return Err(DsmcError::State(format!(
+                        "{what}: non-finite position or velocity"
+                    )));
+                }
+                let mut ps = Particles::from_sorted(p.y.clone(), v, p.off.clone(), mass, grid);
+                ps.recount(grid);
                 Ok(ps)
             };
         if st.gas.y.len() != e.gas.len() || st.impurities.len() != e.imp.len() {
@@ -847,7 +902,7 @@ fn process_block<const D: usize>(
     gas_off: &[usize],
     imp_bounds: &[&[usize]],
     imp_off: &[&[usize]],
-    mut w: BlockSlices<'_, D>,
+    w: &mut BlockSlices<'_, D>,
 ) -> BlockTotals {
     let ns = species.len();
     let gs = gas_stride(D);
@@ -862,14 +917,15 @@ fn process_block<const D: usize>(
     let mut itmp = vec![0.0; is];
     for c in c0..c1 {
         let lc = c - c0;
-        let gas = &mut w.gas[gas_off[c] - gbase..gas_off[c + 1] - gbase];
+        let b = w.b;
+        let gas = &mut w.gas_out.v[gas_off[c] - gbase..gas_off[c + 1] - gbase];
         let mut imps: Vec<&mut [[f64; D]]> = w
-            .imp
+            .imp_out
             .iter_mut()
             .enumerate()
-            .map(|(k, ch)| {
-                let base = imp_bounds[k][w.b];
-                &mut ch[imp_off[k][c] - base..imp_off[k][c + 1] - base]
+            .map(|(k, o)| {
+                let base = imp_bounds[k][b];
+                &mut o.v[imp_off[k][c] - base..imp_off[k][c + 1] - base]
             })
             .collect();
         let mut rng = stream(ctx.seed, ctx.step, c as u64, PURPOSE_CELL);
@@ -986,8 +1042,8 @@ fn default_transient(dv: &Derived) -> f64 {
 }
 
 /// Bulk viscous heating `-P_xy dU_x/dy` over bulk dissipation, from a profile:
-/// `U_x` fitted linearly in the central fraction `bulk` of the slab.
-fn bulk_heating_ratio(p: &BlockProfile, y: &[f64], h: f64, bulk: f64) -> f64 {
+/// `U_x` fitted linearly in the bulk, cells farther than `margin` from both walls.
+fn bulk_heating_ratio(p: &BlockProfile, y: &[f64], h: f64, margin: f64) -> f64 {
     let (Some(ux), Some(pxy), Some(dis)) = (
         p.fields.get(field::UX),
         p.fields.get(field::PXY),
@@ -996,7 +1052,7 @@ fn bulk_heating_ratio(p: &BlockProfile, y: &[f64], h: f64, bulk: f64) -> f64 {
         return f64::NAN;
     };
     let idx: Vec<usize> = (0..y.len())
-        .filter(|&c| y[c].abs() <= 0.5 * bulk * h)
+        .filter(|&c| y[c].abs() <= 0.5 * h - margin)
         .collect();
     if idx.len() < 2 {
         return f64::NAN;

@@ -69,12 +69,15 @@ pub(crate) struct Particles<const D: usize> {
     y2: Vec<f64>,
     v2: Vec<[f64; D]>,
     cell: Vec<u32>,
+    cell2: Vec<u32>,
     /// `off[c]..off[c+1]` are the particles of cell `c`.
     pub off: Vec<usize>,
     /// Particle mass (gas 1, impurity `mu`).
     pub mass: f64,
     counts: Vec<u32>,
+    counts2: Vec<u32>,
     leavers: Vec<Vec<Vec<u32>>>,
+    leavers2: Vec<Vec<Vec<u32>>>,
 }
 
 /// Sample the velocity of a particle re-emitted by a thermal wall:
@@ -169,23 +172,88 @@ pub(crate) fn split_at_bounds<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Ve
     out
 }
 
+/// Free flight of the particles of one block (`y`, `v`, global index of the
+/// first one `base`), with their new cells, the histogram `cnt` (all cells) and
+/// the leavers `lv[destination block]` (global indices). Returns the wall hits.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn stream_block<const D: usize>(
+    grid: &Grid,
+    b: usize,
+    base: usize,
+    y: &mut [f64],
+    v: &mut [[f64; D]],
+    cell: &mut [u32],
+    cnt: &mut [u32],
+    lv: &mut [Vec<u32>],
+    dt: f64,
+    walls: &[Wall; 2],
+    mass: f64,
+    key: StreamKey,
+) -> u64 {
+    cnt.fill(0);
+    for l in lv.iter_mut() {
+        l.clear();
+    }
+    let (c0, c1) = (grid.block_start[b], grid.block_start[b + 1]);
+    let half_h = grid.half_h;
+    let (inv_dy, last) = (grid.inv_dy, grid.cells - 1);
+    let mut rng: Option<Rng> = None;
+    let mut hits = 0u64;
+    let cnt = &mut cnt[..grid.cells];
+    for (i, ((yi, vi), ci)) in y
+        .iter_mut()
+        .zip(v.iter_mut())
+        .zip(cell.iter_mut())
+        .enumerate()
+    {
+        let yn = *yi + vi[1] * dt;
+        if yn <= half_h && yn >= -half_h {
+            *yi = yn;
+        } else {
+            hits += wall_flight(yi, vi, dt, half_h, walls, mass, &mut rng, key) as u64;
+        }
+        let c = (((*yi + half_h) * inv_dy) as usize).min(last);
+        *ci = c as u32;
+        cnt[c] += 1;
+        if c < c0 || c >= c1 {
+            lv[grid.block_of_cell[c] as usize].push((base + i) as u32);
+        }
+    }
+    hits
+}
+
+/// The slow path of [`free_flight`] (a wall is hit during the step).
+#[cold]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+fn wall_flight<const D: usize>(
+    y: &mut f64,
+    v: &mut [f64; D],
+    dt: f64,
+    half_h: f64,
+    walls: &[Wall; 2],
+    mass: f64,
+    rng: &mut Option<Rng>,
+    key: StreamKey,
+) -> u32 {
+    free_flight(y, v, dt, half_h, walls, mass, rng, key)
+}
+
+/// Outputs of the fused pass for one block: where the block's particles are
+/// scattered (`y`, `v`) and where their next free flight is recorded.
+pub(crate) struct BlockOut<'a, const D: usize> {
+    pub y: &'a mut [f64],
+    pub v: &'a mut [[f64; D]],
+    pub cell: &'a mut [u32],
+    pub counts: &'a mut [u32],
+    pub leavers: &'a mut [Vec<u32>],
+}
+
 impl<const D: usize> Particles<D> {
     /// Particles at positions `y` with velocities `v`, sorted by cell now
-    /// (stable counting sort, serial).
+    /// (stable counting sort, serial). Call [`Self::prestream`] before the first step.
     pub fn new(y: Vec<f64>, v: Vec<[f64; D]>, mass: f64, grid: &Grid) -> Self {
         let n = y.len();
-        let nb = grid.blocks();
-        let mut p = Particles {
-            y: Vec::new(),
-            v: Vec::new(),
-            y2: vec![0.0; n],
-            v2: vec![[0.0; D]; n],
-            cell: vec![0; n],
-            off: vec![0; grid.cells + 1],
-            mass,
-            counts: vec![0; nb * grid.cells],
-            leavers: vec![vec![Vec::new(); nb]; nb],
-        };
         let mut count = vec![0usize; grid.cells + 1];
         for &yi in &y {
             count[grid.cell_of(yi) + 1] += 1;
@@ -193,7 +261,7 @@ impl<const D: usize> Particles<D> {
         for c in 0..grid.cells {
             count[c + 1] += count[c];
         }
-        p.off.copy_from_slice(&count);
+        let off = count.clone();
         let mut cur = count;
         let mut ys = vec![0.0; n];
         let mut vs = vec![[0.0; D]; n];
@@ -203,9 +271,33 @@ impl<const D: usize> Particles<D> {
             vs[cur[c]] = v[i];
             cur[c] += 1;
         }
-        p.y = ys;
-        p.v = vs;
-        p
+        Particles::from_sorted(ys, vs, off, mass, grid)
+    }
+
+    /// Particles already sorted by cell with offsets `off`.
+    pub fn from_sorted(
+        y: Vec<f64>,
+        v: Vec<[f64; D]>,
+        off: Vec<usize>,
+        mass: f64,
+        grid: &Grid,
+    ) -> Self {
+        let n = y.len();
+        let nb = grid.blocks();
+        Particles {
+            y,
+            v,
+            y2: vec![0.0; n],
+            v2: vec![[0.0; D]; n],
+            cell: vec![0; n],
+            cell2: vec![0; n],
+            off,
+            mass,
+            counts: vec![0; nb * grid.cells],
+            counts2: vec![0; nb * grid.cells],
+            leavers: vec![vec![Vec::new(); nb]; nb],
+            leavers2: vec![vec![Vec::new(); nb]; nb],
+        }
     }
 
     /// Number of particles.
@@ -218,27 +310,25 @@ impl<const D: usize> Particles<D> {
         grid.block_start.iter().map(|&c| self.off[c]).collect()
     }
 
-    /// Bytes held per particle by the arrays (capacity).
+    /// Bytes held by the arrays (capacity).
     pub fn bytes(&self) -> usize {
+        let lv =
+            |l: &Vec<Vec<Vec<u32>>>| l.iter().flatten().map(|x| x.capacity() * 4).sum::<usize>();
         self.y.capacity() * 8
             + self.y2.capacity() * 8
             + (self.v.capacity() + self.v2.capacity()) * 8 * D
-            + self.cell.capacity() * 4
-            + self
-                .leavers
-                .iter()
-                .flatten()
-                .map(|l| l.capacity() * 4)
-                .sum::<usize>()
-            + self.counts.capacity() * 4
+            + (self.cell.capacity() + self.cell2.capacity()) * 4
+            + lv(&self.leavers)
+            + lv(&self.leavers2)
+            + (self.counts.capacity() + self.counts2.capacity()) * 4
             + self.off.capacity() * 8
     }
 
-    /// Free flight over `dt` (walls included) and the counting-sort plan
-    /// (phases A and B). Random streams for wall re-emission:
-    /// `(seed, step, block, 1000 + set)`. Returns the plan and the wall hits.
+    /// Free flight of all particles in place (parallel over blocks) with the
+    /// cell histogram and leaver lists for the next sort. Streams for thermal
+    /// re-emission: `(seed, step, block, 1000 + set)`. Returns the wall hits.
     #[allow(clippy::too_many_arguments)]
-    pub fn stream_count(
+    pub fn prestream(
         &mut self,
         grid: &Grid,
         dt: f64,
@@ -246,51 +336,59 @@ impl<const D: usize> Particles<D> {
         seed: u64,
         step: u64,
         set: u64,
-    ) -> (SortPlan, u64) {
+    ) -> u64 {
         let nc = grid.cells;
-        let nb = grid.blocks();
         let bounds = self.block_bounds(grid);
         let mass = self.mass;
-        let half_h = grid.half_h;
-        // Phase A: free flight, new cell, per-block histogram and leaver lists.
-        let hits: Vec<u64> = {
-            let ys = split_at_bounds(&mut self.y, &bounds);
-            let vs = split_at_bounds(&mut self.v, &bounds);
-            let cs = split_at_bounds(&mut self.cell, &bounds);
-            let counts: Vec<&mut [u32]> = self.counts.chunks_mut(nc).collect();
-            let leavers: Vec<&mut Vec<Vec<u32>>> = self.leavers.iter_mut().collect();
-            ys.into_par_iter()
-                .zip(vs)
-                .zip(cs)
-                .zip(counts)
-                .zip(leavers)
-                .enumerate()
-                .map(|(b, ((((y, v), cell), cnt), lv))| {
-                    cnt.fill(0);
-                    for l in lv.iter_mut() {
-                        l.clear();
-                    }
-                    let (c0, c1) = (grid.block_start[b], grid.block_start[b + 1]);
-                    let base = bounds[b];
-                    let mut rng: Option<Rng> = None;
-                    let key = (seed, step, b as u64, 1000 + set);
-                    let mut hits = 0u64;
-                    for i in 0..y.len() {
-                        hits += free_flight(
-                            &mut y[i], &mut v[i], dt, half_h, walls, mass, &mut rng, key,
-                        ) as u64;
-                        let c = grid.cell_of(y[i]);
-                        cell[i] = c as u32;
-                        cnt[c] += 1;
-                        if c < c0 || c >= c1 {
-                            lv[grid.block_of_cell[c] as usize].push((base + i) as u32);
-                        }
-                    }
-                    hits
-                })
-                .collect()
-        };
-        // Phase B: new offsets and, per (source block, cell), the first slot.
+        let ys = split_at_bounds(&mut self.y, &bounds);
+        let vs = split_at_bounds(&mut self.v, &bounds);
+        let cs = split_at_bounds(&mut self.cell, &bounds);
+        let counts: Vec<&mut [u32]> = self.counts.chunks_mut(nc).collect();
+        let leavers: Vec<&mut Vec<Vec<u32>>> = self.leavers.iter_mut().collect();
+        let hits: Vec<u64> = ys
+            .into_par_iter()
+            .zip(vs)
+            .zip(cs)
+            .zip(counts)
+            .zip(leavers)
+            .enumerate()
+            .map(|(b, ((((y, v), cell), cnt), lv))| {
+                let key = (seed, step, b as u64, 1000 + set);
+                stream_block(
+                    grid, b, bounds[b], y, v, cell, cnt, lv, dt, walls, mass, key,
+                )
+            })
+            .collect();
+        hits.iter().sum()
+    }
+
+    /// Recompute the cells, histogram and leavers of already streamed
+    /// particles (after restoring a checkpoint): no random numbers are used.
+    pub fn recount(&mut self, grid: &Grid) {
+        let nc = grid.cells;
+        let bounds = self.block_bounds(grid);
+        for b in 0..grid.blocks() {
+            let (c0, c1) = (grid.block_start[b], grid.block_start[b + 1]);
+            let cnt = &mut self.counts[b * nc..(b + 1) * nc];
+            cnt.fill(0);
+            for l in self.leavers[b].iter_mut() {
+                l.clear();
+            }
+            for i in bounds[b]..bounds[b + 1] {
+                let c = grid.cell_of(self.y[i]);
+                self.cell[i] = c as u32;
+                cnt[c] += 1;
+                if c < c0 || c >= c1 {
+                    self.leavers[b][grid.block_of_cell[c] as usize].push(i as u32);
+                }
+            }
+        }
+    }
+
+    /// The counting-sort plan from the histogram of the last free flight.
+    pub fn plan(&self, grid: &Grid) -> SortPlan {
+        let nc = grid.cells;
+        let nb = grid.blocks();
         let mut new_off = vec![0usize; nc + 1];
         for c in 0..nc {
             let mut s = 0usize;
@@ -308,19 +406,38 @@ impl<const D: usize> Particles<D> {
             }
         }
         let new_bounds: Vec<usize> = grid.block_start.iter().map(|&c| new_off[c]).collect();
-        (
-            SortPlan {
-                new_off,
-                start,
-                new_bounds,
-                old_bounds: bounds,
-            },
-            hits.iter().sum(),
-        )
+        SortPlan {
+            new_off,
+            start,
+            new_bounds,
+            old_bounds: self.block_bounds(grid),
+        }
     }
 
-    /// Sources for the scatter (shared) and the output buffers (to be split by block).
-    pub fn scatter_parts(&mut self) -> (ScatterSrc<'_, D>, &mut [f64], &mut [[f64; D]]) {
+    /// Sources of the scatter (shared) and the per-block outputs of the fused pass.
+    pub fn fused_parts(
+        &mut self,
+        grid: &Grid,
+        plan: &SortPlan,
+    ) -> (ScatterSrc<'_, D>, Vec<BlockOut<'_, D>>) {
+        let nc = grid.cells;
+        let y2 = split_at_bounds(&mut self.y2, &plan.new_bounds);
+        let v2 = split_at_bounds(&mut self.v2, &plan.new_bounds);
+        let c2 = split_at_bounds(&mut self.cell2, &plan.new_bounds);
+        let outs = y2
+            .into_iter()
+            .zip(v2)
+            .zip(c2)
+            .zip(self.counts2.chunks_mut(nc))
+            .zip(self.leavers2.iter_mut())
+            .map(|((((y, v), cell), counts), leavers)| BlockOut {
+                y,
+                v,
+                cell,
+                counts,
+                leavers,
+            })
+            .collect();
         (
             ScatterSrc {
                 y: &self.y,
@@ -328,40 +445,18 @@ impl<const D: usize> Particles<D> {
                 cell: &self.cell,
                 leavers: &self.leavers,
             },
-            &mut self.y2,
-            &mut self.v2,
+            outs,
         )
     }
 
-    /// After every block was scattered: the second buffers become the particles.
-    pub fn finish_sort(&mut self, plan: SortPlan) {
+    /// After the fused pass: the second buffers become the particles.
+    pub fn finish(&mut self, plan: SortPlan) {
         std::mem::swap(&mut self.y, &mut self.y2);
         std::mem::swap(&mut self.v, &mut self.v2);
+        std::mem::swap(&mut self.cell, &mut self.cell2);
+        std::mem::swap(&mut self.counts, &mut self.counts2);
+        std::mem::swap(&mut self.leavers, &mut self.leavers2);
         self.off = plan.new_off;
-    }
-
-    /// Free flight and complete sort (serial use, tests).
-    #[allow(dead_code)]
-    pub fn stream_and_sort(
-        &mut self,
-        grid: &Grid,
-        dt: f64,
-        walls: &[Wall; 2],
-        seed: u64,
-        step: u64,
-        set: u64,
-    ) -> u64 {
-        let (plan, hits) = self.stream_count(grid, dt, walls, seed, step, set);
-        {
-            let (src, y2, v2) = self.scatter_parts();
-            let y2 = split_at_bounds(y2, &plan.new_bounds);
-            let v2 = split_at_bounds(v2, &plan.new_bounds);
-            for (bd, (oy, ov)) in y2.into_iter().zip(v2).enumerate() {
-                src.scatter_block(grid, &plan, bd, oy, ov);
-            }
-        }
-        self.finish_sort(plan);
-        hits
     }
 }
 
@@ -412,12 +507,14 @@ impl<const D: usize> ScatterSrc<'_, D> {
         let (y, v, cell) = (self.y, self.v, self.cell);
         {
             let cur = &mut cur[bd * ncb..(bd + 1) * ncb];
-            for i in plan.old_bounds[bd]..plan.old_bounds[bd + 1] {
-                let c = cell[i] as usize;
-                if c >= c0 && c < c1 {
-                    let p = &mut cur[c - c0];
-                    oy[*p as usize] = y[i];
-                    ov[*p as usize] = v[i];
+            let r = plan.old_bounds[bd]..plan.old_bounds[bd + 1];
+            for ((yi, vi), &ci) in y[r.clone()].iter().zip(&v[r.clone()]).zip(&cell[r]) {
+                let c = (ci as usize).wrapping_sub(c0);
+                if c < ncb {
+                    let p = &mut cur[c];
+                    let k = *p as usize;
+                    oy[k] = *yi;
+                    ov[k] = *vi;
                     *p += 1;
                 }
             }

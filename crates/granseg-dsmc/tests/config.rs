@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! Bad configurations: each gives an error naming the key, the value and what is allowed.
 
 use granseg_dsmc::{Dsmc, DsmcConfig};

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! Bit-identical results with 1 and 2 threads, and after checkpoint/resume.
 
 use granseg_dsmc::config::{DriveKind, ImpuritySpecies};

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! Physics validation of the DSMC engine (fast versions; full-size ones ignored).
 
 use granseg_analysis::profile::{ProfileSeries, field};
@@ -103,8 +104,53 @@ fn elastic_fourier_conductivity_fast() {
 #[test]
 #[ignore]
 fn elastic_fourier_conductivity_full() {
-    let cfg = fourier(400_000, 30.0, 150, 0.05, 20, 200.0);
+    let cfg = fourier(200_000, 30.0, 120, 0.05, 10, 200.0);
     check_fourier(&cfg, 12, 0.03);
+}
+
+/// Convergence of the bulk conductivity in cell size and time step (prints a table).
+#[test]
+#[ignore]
+fn fourier_convergence_in_cell_size_and_dt() {
+    for (cells, dt) in [
+        (80, 0.05),
+        (40, 0.05),
+        (20, 0.05),
+        (10, 0.05),
+        (80, 0.025),
+        (80, 0.1),
+        (80, 0.2),
+    ] {
+        let cfg = fourier(40_000, 20.0, cells, dt, 10, 100.0);
+        let mut sim = Dsmc::new(&cfg, 21).unwrap();
+        let s = sim.run();
+        let margin = 4.0 * sim.derived().mean_free_path;
+        let ls: Vec<f64> = (0..s.blocks.len())
+            .map(|b| lambda_star_block(&s, b, margin).0)
+            .collect();
+        let (l, le) = mean_err(&ls);
+        println!(
+            "convergence: cell width {:.3} mfp, dt {dt} mft: lambda/lambda0 = {l:.4} +- {le:.4}",
+            20.0 / cells as f64
+        );
+    }
+}
+
+/// Convergence of a2 (homogeneous white-noise gas, alpha = 0.5) in the time step.
+#[test]
+#[ignore]
+fn a2_convergence_in_dt() {
+    let alpha = 0.5;
+    for dt in [0.025, 0.05, 0.1, 0.2, 0.4] {
+        let mut sim = Engine::<3>::new(&homogeneous(alpha, 20_000, dt, 10), 6).unwrap();
+        let per = (1.0 / dt).round() as u64;
+        sim.advance(150 * per);
+        let (a2, e, _, _) = measure_a2(&mut sim, 20, 40, per);
+        println!(
+            "convergence: dt {dt} mft: a2 = {a2:.5} +- {e:.5} (first Sonine {:.5})",
+            units::a2_white_noise(3, alpha)
+        );
+    }
 }
 
 /// Homogeneous white-noise heated gas: specular walls, Case I.
@@ -271,4 +317,98 @@ fn homogeneous_white_noise_chi_fast() {
 fn homogeneous_white_noise_chi_full() {
     let r = homogeneous_chi(0.8, 50_000, 50_000, 4000, 20, 100.0);
     assert!((r[0].0 - 1.0).abs() < 3.0 * r[0].1 + 1e-4);
+}
+
+/// Case I and Case II with gradients: an impurity identical to the gas has
+/// chi = 1 and n0/n flat (Lambda = 0); Case II heat flux uniform in the bulk.
+fn identical_in_gradient(
+    kind: DriveKind,
+    n: u64,
+    h: f64,
+    blocks: usize,
+    block_time: f64,
+) -> (f64, f64, f64, f64, [f64; 2]) {
+    let alpha = 0.9;
+    let mut cfg = DsmcConfig::new(3, n, h);
+    cfg.system.alpha = alpha;
+    cfg.system.temperature_ratio = 2.0;
+    cfg.drive.kind = kind;
+    cfg.numerics.monitor_interval = Some(5.0);
+    cfg.sampling.block_time = block_time;
+    cfg.sampling.blocks = blocks;
+    cfg.sampling.sample_every = 2;
+    cfg.impurities.push(granseg_dsmc::config::ImpuritySpecies {
+        name: None,
+        mu: 1.0,
+        omega: 1.0,
+        alpha0: alpha,
+        particles: n,
+    });
+    let mut sim = Dsmc::new(&cfg, 5).unwrap();
+    let s = sim.run();
+    let margin = 3.0 * sim.derived().mean_free_path;
+    let bulk: Vec<usize> = (0..s.y.len())
+        .filter(|&c| s.y[c].abs() < 0.5 * s.h - margin)
+        .collect();
+    let (mut chis, mut slopes, mut dq) = (Vec::new(), Vec::new(), Vec::new());
+    for b in &s.blocks {
+        let f = &b.fields;
+        let (nn, t) = (&f[field::N], &f[field::T]);
+        let (n0, t0) = (
+            &f[&field::impurity(0, field::N0)],
+            &f[&field::impurity(0, field::T0)],
+        );
+        let a: f64 = bulk.iter().map(|&c| n0[c] * t0[c]).sum::<f64>()
+            / bulk.iter().map(|&c| n0[c]).sum::<f64>();
+        let g: f64 = bulk.iter().map(|&c| nn[c] * t[c]).sum::<f64>()
+            / bulk.iter().map(|&c| nn[c]).sum::<f64>();
+        chis.push(a / g);
+        // slope of ln(n0/n) against ln T (= -Lambda)
+        let xs: Vec<f64> = bulk.iter().map(|&c| t[c].ln()).collect();
+        let ys: Vec<f64> = bulk.iter().map(|&c| (n0[c] / nn[c]).ln()).collect();
+        let m = xs.len() as f64;
+        let (xm, ym) = (xs.iter().sum::<f64>() / m, ys.iter().sum::<f64>() / m);
+        let sxy: f64 = xs.iter().zip(&ys).map(|(x, y)| (x - xm) * (y - ym)).sum();
+        let sxx: f64 = xs.iter().map(|x| (x - xm).powi(2)).sum();
+        slopes.push(-sxy / sxx);
+        // heat flux change across the bulk relative to the dissipation in it
+        let q = &f[field::QY];
+        let (c0, c1) = (bulk[0], *bulk.last().unwrap());
+        let diss: f64 =
+            bulk.iter().map(|&c| f[field::DISSIPATION][c]).sum::<f64>() * (s.y[1] - s.y[0]);
+        dq.push((q[c1] - q[c0]) / diss.max(1e-300));
+    }
+    let (chi, che) = mean_err(&chis);
+    let (lam, lae) = mean_err(&slopes);
+    let (dqm, dqe) = mean_err(&dq);
+    println!(
+        "{kind:?} identical impurity: chi = {chi:.5} +- {che:.5}, Lambda = {lam:.4} +- {lae:.4}; (q(bulk end) - q(bulk start))/bulk dissipation = {dqm:.4} +- {dqe:.4}; wall speeds {:?}",
+        sim.wall_speeds()
+    );
+    (chi, che, lam, lae, sim.wall_speeds())
+}
+
+#[test]
+fn case_i_identical_impurity_fast() {
+    let (chi, che, lam, lae, _) = identical_in_gradient(DriveKind::CaseI, 10_000, 10.0, 8, 25.0);
+    assert!((chi - 1.0).abs() < 3.0 * che + 5e-4, "chi = {chi} +- {che}");
+    assert!(lam.abs() < 3.0 * lae + 0.01, "Lambda = {lam} +- {lae}");
+}
+
+#[test]
+fn case_ii_identical_impurity_fast() {
+    let (chi, che, lam, lae, u) = identical_in_gradient(DriveKind::CaseIi, 10_000, 10.0, 8, 25.0);
+    assert!((chi - 1.0).abs() < 3.0 * che + 5e-4, "chi = {chi} +- {che}");
+    assert!(lam.abs() < 3.0 * lae + 0.01, "Lambda = {lam} +- {lae}");
+    assert!(u[1] > 0.0 && u[0] == -u[1]);
+}
+
+#[test]
+#[ignore]
+fn case_i_and_ii_identical_impurity_full() {
+    for kind in [DriveKind::CaseI, DriveKind::CaseIi] {
+        let (chi, che, lam, lae, _) = identical_in_gradient(kind, 100_000, 20.0, 20, 100.0);
+        assert!((chi - 1.0).abs() < 3.0 * che + 2e-4, "chi = {chi} +- {che}");
+        assert!(lam.abs() < 3.0 * lae + 0.005, "Lambda = {lam} +- {lae}");
+    }
 }
