@@ -290,3 +290,18 @@ mod props {
         }
     }
 }
+
+#[test]
+fn elastic_isotopic_thermal_diffusion_chapman_cowling() {
+    // Chapman and Cowling's first approximation for rigid elastic spheres of equal size and
+    // nearly equal masses: k_T = (105/118) x1 x2 (m1 - m2)/(m1 + m2); in the tracer limit
+    // Lambda = k_T/x0, so dLambda/dmu at mu = 1 is (105/118)/2.
+    let e = 1e-4;
+    let o = TracerOptions::new(SonineApproximation::FirstStandard);
+    let lp = thermal_diffusion_factor(&Mechanics::new(3, 1.0, 1.0, 1.0 + e, 1.0).unwrap(), 1.0, o)
+        .unwrap();
+    let lm = thermal_diffusion_factor(&Mechanics::new(3, 1.0, 1.0, 1.0 - e, 1.0).unwrap(), 1.0, o)
+        .unwrap();
+    let a = (lp - lm) / e; // = 2 dLambda/dmu
+    assert!((a - 105.0 / 118.0).abs() < 1e-7, "{a}");
+}

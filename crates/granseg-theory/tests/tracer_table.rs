@@ -152,3 +152,31 @@ fn print_case_ii_table() {
         println!("marginal alpha=alpha0=0.8 dilute {s:?}: {}", v.join("; "));
     }
 }
+
+#[test]
+#[ignore]
+fn print_isotopic_slope() {
+    for d in [2, 3] {
+        for s in SonineApproximation::ALL {
+            let e = 1e-4;
+            let lp = thermal_diffusion_factor(
+                &Mechanics::new(d, 1.0, 1.0, 1.0 + e, 1.0).unwrap(),
+                1.0,
+                TracerOptions::new(s),
+            )
+            .unwrap();
+            let lm = thermal_diffusion_factor(
+                &Mechanics::new(d, 1.0, 1.0, 1.0 - e, 1.0).unwrap(),
+                1.0,
+                TracerOptions::new(s),
+            )
+            .unwrap();
+            // Lambda ~ A (mu-1)/(mu+1) => dLambda/dmu = A/2
+            println!(
+                "d={d} {s:?}: A = {:.8}  (105/118 = {:.8})",
+                (lp - lm) / (2.0 * e) * 2.0,
+                105.0 / 118.0
+            );
+        }
+    }
+}

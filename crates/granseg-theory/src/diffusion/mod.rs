@@ -40,7 +40,7 @@
 //! Enskog-Lorentz version lives in [`enskog`], built on the same elements). The Enskog
 //! version multiplies the collision elements by the contact value `chi_0(phi)`, adds the
 //! collisional-transfer contributions to the sources and uses the dense equation of state in
-//! the uniform-pressure condition; the element/source structure ([`ElementSet`]-like
+//! the uniform-pressure condition; the element/source structure (`ElementSet`-like
 //! assembly in this module) is where those terms go.
 
 pub mod enskog;
