@@ -70,7 +70,7 @@ fn identical_impurity_has_chi_one_and_lambda_zero_exactly() {
 
 #[test]
 fn dilute_limit_equals_boltzmann_lorentz_theory() {
-    let phi = 1e-14;
+    let phi = 1e-15;
     for d in DIMS {
         for &(a, a0, mu, om) in &[
             (0.8, 0.8, 2.0, 1.5),
@@ -82,7 +82,7 @@ fn dilute_limit_equals_boltzmann_lorentz_theory() {
             for c in CUM {
                 let chi_b = impurity::temperature_ratio_white_noise(&m, c).unwrap();
                 let chi_e = temperature_ratio_white_noise(&m, phi, c).unwrap();
-                assert!((chi_b - chi_e).abs() < 1e-12 * chi_b, "{chi_b} {chi_e}");
+                assert!((chi_b - chi_e).abs() < 1e-14 * chi_b, "{chi_b} {chi_e}");
                 for lv in SonineApproximation::ALL {
                     let opt = TracerOptions {
                         sonine: lv,
@@ -93,13 +93,13 @@ fn dilute_limit_equals_boltzmann_lorentz_theory() {
                     let e = diffusion_coefficients(&m, phi, lv, c).unwrap();
                     let lb = b.thermal_diffusion_factor();
                     assert!(
-                        (lb - e.lambda).abs() < 1e-11 * (1.0 + lb.abs()),
+                        (lb - e.lambda).abs() < 1e-14 * (1.0 + lb.abs()),
                         "d={d} {a} {a0} {mu} {om} {lv:?} {c:?}: dilute {lb} enskog {}",
                         e.lambda
                     );
                     for (x, y, w) in [(e.d0, b.d0, "D0"), (e.dp, b.dp, "Dp"), (e.dt, b.dt, "DT")] {
                         assert!(
-                            (x - y).abs() < 1e-11 * (b.d0.abs() + y.abs()),
+                            (x - y).abs() < 1e-14 * (b.d0.abs() + y.abs()),
                             "{w}: enskog {x} dilute {y} (d={d} {lv:?} {c:?})"
                         );
                     }
