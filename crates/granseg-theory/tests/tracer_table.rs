@@ -180,3 +180,86 @@ fn print_isotopic_slope() {
         }
     }
 }
+
+/// Dense grid over the physical range: every point solvable; the Case I condition with
+/// cumulants has exactly one sign change on [chi_M/4, 4 chi_M] (`chi_M` the Maxwellian root)
+/// where the impurity cumulant is small (|a0| < 0.5; far from chi_M, in extreme corners, the
+/// linear cumulant theory has spurious roots with a0 of order 5, which the solver never reaches
+/// because it brackets next to chi_M).
+#[test]
+#[ignore]
+fn grid_over_physical_range() {
+    let mut n = 0;
+    let mut worst_a0: f64 = 0.0;
+    for d in [2u32, 3] {
+        for ia in 0..6 {
+            let alpha = 0.2 + 0.16 * ia as f64;
+            for ia0 in 0..6 {
+                let alpha0 = 0.2 + 0.16 * ia0 as f64;
+                for im in 0..15 {
+                    let mu = 0.05 * 400f64.powf(im as f64 / 14.0);
+                    for io in 0..9 {
+                        let omega = 0.2 * 25f64.powf(io as f64 / 8.0);
+                        let m = Mechanics::new(d, alpha, alpha0, mu, omega).unwrap();
+                        let chim =
+                            temperature_ratio_white_noise(&m, CumulantCorrection::Maxwellian)
+                                .unwrap();
+                        let chi =
+                            temperature_ratio_white_noise(&m, CumulantCorrection::FirstSonine)
+                                .unwrap();
+                        let f = |c: f64| {
+                            let z = zeroth_order(&m, c, CumulantCorrection::FirstSonine).unwrap();
+                            (c * z.zeta0 - mu * z.zeta, z.a0)
+                        };
+                        let mut changes = 0;
+                        let mut prev = f(chim / 4.0);
+                        for k in 1..=200 {
+                            let c = chim / 4.0 * 16f64.powf(k as f64 / 200.0);
+                            let v = f(c);
+                            if v.0.signum() != prev.0.signum()
+                                && v.1.abs() < 0.5
+                                && prev.1.abs() < 0.5
+                            {
+                                changes += 1;
+                            }
+                            prev = v;
+                        }
+                        assert!(
+                            changes == 1 || (alpha == 1.0 && alpha0 == 1.0),
+                            "{m:?}: {changes} sign changes"
+                        );
+                        let z = zeroth_order(&m, chi, CumulantCorrection::FirstSonine).unwrap();
+                        worst_a0 = worst_a0.max(z.a0.abs());
+                        for s in SonineApproximation::ALL {
+                            let t = tracer_diffusion(&m, chi, TracerOptions::new(s)).unwrap();
+                            assert!(t.d0 > 0.0 && t.thermal_diffusion_factor().is_finite());
+                        }
+                        n += 1;
+                    }
+                }
+            }
+        }
+    }
+    println!("{n} points ok; max |a0| = {worst_a0:.4}");
+}
+
+#[test]
+#[ignore]
+fn print_two_roots_case() {
+    let m = Mechanics::new(2, 0.2, 0.84, 0.05, 5.0).unwrap();
+    let chim = temperature_ratio_white_noise(&m, CumulantCorrection::Maxwellian).unwrap();
+    let chi = temperature_ratio_white_noise(&m, CumulantCorrection::FirstSonine).unwrap();
+    println!("chi_M = {chim}, chi_cum = {chi}");
+    for k in 0..=40 {
+        let c = chim / 4.0 * 16f64.powf(k as f64 / 40.0);
+        let z = zeroth_order(&m, c, CumulantCorrection::FirstSonine).unwrap();
+        println!(
+            "chi {c:.5} a0 {:+.4} a2 {:+.4} F {:+.5e} Fmax {:+.5e}",
+            z.a0,
+            z.a2,
+            c * z.zeta0 - m.impurity.mu * z.zeta,
+            c * cooling_rate_maxwellian(&m, c).unwrap()
+                - m.impurity.mu * granseg_theory::gas::cooling::cooling_rate(m.d, 0.2, 0.0)
+        );
+    }
+}

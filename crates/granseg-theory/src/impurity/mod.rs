@@ -298,7 +298,10 @@ fn chi_maxwellian(mech: &Mechanics, hcs: bool) -> Result<f64> {
 /// `a0(chi)` of the impurity, [`zeroth_order`]) the Maxwellian root is the starting point and
 /// a bracket `[chi_M/q, chi_M q]`, `q = 1.25, 1.5625, ...`, is widened until the sign changes
 /// (the corrections are a few percent); Brent's method then converges inside it. Errors (never a
-/// wrong root) if no bracket is found. Exact checks: `chi_I = 1` for an impurity identical to
+/// wrong root) if no bracket is found or if the impurity cumulant at the root is not small
+/// (`|a0| >= 0.5`; on a dense grid of the physical range the largest is 0.10). Far from
+/// `chi_M` the linear cumulant theory can have spurious roots with `a0` of order 5; the
+/// bracket adjacent to `chi_M` never reaches them. Exact checks: `chi_I = 1` for an impurity identical to
 /// the gas, and for `alpha = alpha0 = 1`.
 pub fn temperature_ratio_white_noise(
     mech: &Mechanics,
@@ -330,11 +333,24 @@ pub(crate) fn chi_i_cumulant(mech: &Mechanics, chi_m: f64) -> Result<f64> {
         let (lo, hi) = (chi_m / q, chi_m * q);
         let (flo, fhi) = (f(lo), f(hi));
         if flo.is_finite() && fhi.is_finite() {
-            if flo < 0.0 && f0 > 0.0 {
-                return Ok(brent(what, f, lo, chi_m, 1e-15 * chi_m)?);
-            }
-            if f0 < 0.0 && fhi > 0.0 {
-                return Ok(brent(what, f, chi_m, hi, 1e-15 * hi)?);
+            let root = if flo < 0.0 && f0 > 0.0 {
+                Some(brent(what, f, lo, chi_m, 1e-15 * chi_m)?)
+            } else if f0 < 0.0 && fhi > 0.0 {
+                Some(brent(what, f, chi_m, hi, 1e-15 * hi)?)
+            } else {
+                None
+            };
+            if let Some(chi) = root {
+                let a0 = a0_raw(mech, chi, a2);
+                if a0.abs() >= 0.5 {
+                    return Err(TheoryError::NoSolution {
+                        what: what.into(),
+                        reason: format!(
+                            "impurity cumulant a0 = {a0} at chi = {chi}: outside the first-Sonine (|a0| < 0.5) range"
+                        ),
+                    });
+                }
+                return Ok(chi);
             }
         }
         q *= q;
