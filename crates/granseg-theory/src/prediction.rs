@@ -12,13 +12,28 @@
 //! does not hide the others: that field is `None` and the reason is recorded in
 //! [`Prediction::failures`]. Only invalid parameters make [`predict`] fail.
 //!
+//! [`lambda_at_chi`] gives `Lambda` at the three Sonine levels for a measured temperature
+//! ratio, so that a simulation's `Lambda` can be compared with the theory both at the
+//! theory's `chi` and at its own.
+//!
 //! Reduced units: `m = sigma = 1`; rates in units of `nu = p/eta0`; transport
-//! coefficients relative to their elastic first-Sonine values.
+//! coefficients relative to their elastic (dilute) first-Sonine values.
+//!
+//! ```
+//! use granseg_core::Mechanics;
+//! use granseg_theory::prediction::{Case, predict};
+//! let m = Mechanics::new(3, 0.9, 0.9, 2.0, 1.0).unwrap();
+//! let p = predict(&m, Case::II, 0.0).unwrap();
+//! assert!(p.chi_ii.unwrap() > 1.0 && p.lambda.second.unwrap() > 0.0); // to the cold wall
+//! ```
 
+use crate::diffusion::enskog as enskog_tracer;
 use crate::diffusion::{self, SonineApproximation, TracerOptions};
-use crate::error::Result;
+use crate::error::{Result, TheoryError};
+use crate::gas::contact::check_volume_fraction;
 use crate::gas::cooling::{self, ReferenceState};
 use crate::gas::transport::{CumulantCorrection, ns_transport};
+use crate::gas::{enskog, enskog_transport};
 use crate::impurity;
 use crate::shear::{self, SimpleShearState};
 use granseg_core::Mechanics;
@@ -65,15 +80,17 @@ pub struct Prediction {
     pub case: Case,
     /// Solid volume fraction (`0`: dilute, Boltzmann).
     pub phi: f64,
-    /// Fourth cumulant of the white-noise heated gas, [`cooling::a2_white_noise`].
+    /// Fourth cumulant of the white-noise heated gas, [`cooling::a2_white_noise`] (the same
+    /// at every `phi`).
     pub a2: f64,
     /// Fourth cumulant of the homogeneous cooling state, [`cooling::a2_hcs`].
     pub a2_hcs: f64,
-    /// Reduced cooling rate `zeta* = zeta/nu` of the heated gas,
-    /// [`cooling::cooling_rate`] with [`Prediction::a2`].
+    /// Reduced cooling rate `zeta* = zeta/nu`, `nu = p/eta0`, of the heated gas,
+    /// [`cooling::cooling_rate`] with [`Prediction::a2`] (Enskog: [`enskog::cooling_rate`]).
     pub zeta_star: f64,
     /// NS shear viscosity `eta* = eta/eta0` of the heated gas, first Sonine with `a2`
-    /// ([`crate::gas::transport::ns_transport`]).
+    /// ([`crate::gas::transport::ns_transport`]; Enskog: [`enskog_transport::ns_transport`],
+    /// kinetic + collisional, reduced with the dilute elastic `eta0`).
     pub eta_star: f64,
     /// NS thermal conductivity `lambda* = lambda/lambda0` of the heated gas (Case I),
     /// first Sonine with `a2`.
@@ -137,107 +154,198 @@ fn keep<T>(failures: &mut Vec<String>, what: &str, r: Result<T>) -> Option<T> {
     }
 }
 
+/// The dilute Grad theory of the sheared gas has no Enskog version here.
+fn dilute_only<T>(what: &str, phi: f64) -> Result<T> {
+    Err(TheoryError::NoSolution {
+        what: what.to_string(),
+        reason: format!(
+            "only the dilute (Boltzmann) theory exists for this quantity; phi = {phi} > 0"
+        ),
+    })
+}
+
+/// Put `x` in the slot of `sonine`.
+fn slot(l: &mut SonineLevels, sonine: SonineApproximation, x: Option<f64>) {
+    match sonine {
+        SonineApproximation::FirstStandard => l.first = x,
+        SonineApproximation::FirstModified => l.modified = x,
+        SonineApproximation::Second => l.second = x,
+    }
+}
+
 /// Every theory value for the parameter point `(mechanics, case, phi)`.
 ///
+/// `phi = 0`: dilute gas (Boltzmann): [`crate::gas::transport`], [`crate::shear`],
+/// [`crate::impurity`], [`crate::diffusion`]. `phi > 0`: moderately dense gas (Enskog):
+/// [`crate::gas::enskog_transport`], [`crate::gas::enskog`] (cooling rate in units of
+/// `nu = p/eta0` with the Enskog pressure), [`crate::diffusion::enskog`] (Case I: `chi_I(phi)`,
+/// tracer diffusion, `Lambda`); the Grad quantities (shear state, `chi_II`, Case II
+/// `lambda*`), `chi_HCS` and every Case II impurity value are then recorded as failures
+/// (dilute theory only).
+///
 /// Errors: invalid mechanics (`alpha`, `alpha0` outside `(0, 1]`, `mu`, `omega` not
-/// finite and positive) or `phi != 0` (the Enskog theory is not wired in yet). A failure
-/// of an individual quantity is reported in [`Prediction::failures`] instead.
+/// finite and positive) or `phi` outside `[0, phi_max)` (named). A failure of an
+/// individual quantity is reported in [`Prediction::failures`] instead.
 pub fn predict(mechanics: &Mechanics, case: Case, phi: f64) -> Result<Prediction> {
     mechanics.validate()?;
-    if phi != 0.0 {
-        return Err(CoreError::out_of_range(
-            "phi",
-            phi,
-            "0 (dilute gas; the Enskog predictions are not available yet)",
-        )
-        .into());
-    }
     let (d, alpha) = (mechanics.d, mechanics.alpha);
+    let dense = phi != 0.0;
+    if dense {
+        check_volume_fraction(d, phi)?;
+    }
+    let cumulants = CumulantCorrection::FirstSonine;
     let mut failures = Vec::new();
-    let ns = ns_transport(
-        d,
-        alpha,
-        ReferenceState::WhiteNoise,
-        CumulantCorrection::FirstSonine,
-    )?;
+    let (a2, zeta_star, eta_star, lambda_star_ns, mu_star) = if dense {
+        let t = enskog_transport::ns_transport(d, alpha, phi, cumulants)?;
+        let zeta = enskog::cooling_rate(d, alpha, phi, t.a2)?;
+        (t.a2, zeta, t.eta, t.lambda, t.mu)
+    } else {
+        let t = ns_transport(d, alpha, ReferenceState::WhiteNoise, cumulants)?;
+        (t.a2, t.zeta, t.eta, t.lambda, t.mu)
+    };
     let lambda_star_grad = keep(
         &mut failures,
         "lambda_star_grad",
-        shear::thermal_conductivity(d, alpha),
+        if dense {
+            dilute_only("Grad's Case II thermal conductivity", phi)
+        } else {
+            shear::thermal_conductivity(d, alpha)
+        },
     );
     let shear = keep(
         &mut failures,
         "shear",
-        shear::SimpleShearState::new(d, alpha),
+        if dense {
+            dilute_only("simple shear flow (Grad)", phi)
+        } else {
+            shear::SimpleShearState::new(d, alpha)
+        },
     );
     let chi_i = keep(
         &mut failures,
         "chi_i",
-        impurity::temperature_ratio_white_noise(mechanics, CumulantCorrection::FirstSonine),
+        if dense {
+            enskog_tracer::temperature_ratio_white_noise(mechanics, phi, cumulants)
+        } else {
+            impurity::temperature_ratio_white_noise(mechanics, cumulants)
+        },
     );
-    let chi_ii = keep(&mut failures, "chi_ii", shear::temperature_ratio(mechanics));
+    let chi_ii = keep(
+        &mut failures,
+        "chi_ii",
+        if dense {
+            dilute_only("chi_II (Grad)", phi)
+        } else {
+            shear::temperature_ratio(mechanics)
+        },
+    );
     let chi_hcs = keep(
         &mut failures,
         "chi_hcs",
-        impurity::temperature_ratio_hcs(mechanics),
+        if dense {
+            dilute_only("chi_HCS", phi)
+        } else {
+            impurity::temperature_ratio_hcs(mechanics)
+        },
     );
     let chi = match case {
         Case::I => chi_i,
         Case::II => chi_ii,
     };
-    let mut zeroth = None;
+    let (mut zeta0_star, mut a0) = (None, None);
     let mut lambda = SonineLevels::default();
     let mut d0_star = SonineLevels::default();
     let mut dp_star = SonineLevels::default();
     let mut dt_star = SonineLevels::default();
     if let Some(chi) = chi {
-        zeroth = keep(
-            &mut failures,
-            "zeta0",
-            impurity::zeroth_order(mechanics, chi, CumulantCorrection::FirstSonine),
-        );
+        if dense {
+            a0 = keep(
+                &mut failures,
+                "a0",
+                impurity::fourth_cumulant(mechanics, chi, a2),
+            );
+            if let Some(a0) = a0 {
+                zeta0_star = keep(
+                    &mut failures,
+                    "zeta0",
+                    enskog_tracer::impurity_cooling_rate(mechanics, phi, chi, a2, a0),
+                );
+            }
+        } else {
+            let z = keep(
+                &mut failures,
+                "zeta0",
+                impurity::zeroth_order(mechanics, chi, cumulants),
+            );
+            zeta0_star = z.map(|z| z.zeta0);
+            a0 = z.map(|z| z.a0);
+        }
         for sonine in SonineApproximation::ALL {
             let what = format!("tracer diffusion ({sonine:?})");
-            let t = keep(
-                &mut failures,
-                &what,
-                diffusion::tracer_diffusion(mechanics, chi, TracerOptions::new(sonine)),
-            );
-            let slot = |l: &mut SonineLevels, x: Option<f64>| match sonine {
-                SonineApproximation::FirstStandard => l.first = x,
-                SonineApproximation::FirstModified => l.modified = x,
-                SonineApproximation::Second => l.second = x,
+            // (D0*, Dp*, DT*, Lambda)
+            let t = if dense {
+                keep(
+                    &mut failures,
+                    &what,
+                    enskog_tracer::diffusion_coefficients(mechanics, phi, sonine, cumulants),
+                )
+                .map(|t| (t.d0, t.dp, t.dt, t.lambda))
+            } else {
+                keep(
+                    &mut failures,
+                    &what,
+                    diffusion::tracer_diffusion(mechanics, chi, TracerOptions::new(sonine)),
+                )
+                .map(|t| (t.d0, t.dp, t.dt, t.thermal_diffusion_factor()))
             };
-            slot(&mut lambda, t.map(|t| t.thermal_diffusion_factor()));
-            slot(&mut d0_star, t.map(|t| t.d0));
-            slot(&mut dp_star, t.map(|t| t.dp));
-            slot(&mut dt_star, t.map(|t| t.dt));
+            slot(&mut d0_star, sonine, t.map(|t| t.0));
+            slot(&mut dp_star, sonine, t.map(|t| t.1));
+            slot(&mut dt_star, sonine, t.map(|t| t.2));
+            slot(&mut lambda, sonine, t.map(|t| t.3));
         }
     }
     Ok(Prediction {
         mechanics: *mechanics,
         case,
         phi,
-        a2: ns.a2,
+        a2,
         a2_hcs: cooling::a2_hcs(d, alpha),
-        zeta_star: ns.zeta,
-        eta_star: ns.eta,
-        lambda_star_ns: ns.lambda,
-        mu_star: ns.mu,
+        zeta_star,
+        eta_star,
+        lambda_star_ns,
+        mu_star,
         lambda_star_grad,
         shear,
         chi_i,
         chi_ii,
         chi_hcs,
         chi,
-        zeta0_star: zeroth.map(|z| z.zeta0),
-        a0: zeroth.map(|z| z.a0),
+        zeta0_star,
+        a0,
         lambda,
         d0_star,
         dp_star,
         dt_star,
         failures,
     })
+}
+
+/// The thermal diffusion factor of the dilute gas at the three Sonine levels for a given
+/// (for example measured) temperature ratio `chi`, to separate the error of the theory's
+/// `chi` from that of its `Lambda(Xi, chi)` ([`diffusion::thermal_diffusion_factor`]).
+///
+/// Errors: invalid mechanics or `chi` (named); a level that fails is `None`.
+pub fn lambda_at_chi(mechanics: &Mechanics, chi: f64) -> Result<SonineLevels> {
+    mechanics.validate()?;
+    if !(chi.is_finite() && chi > 0.0) {
+        return Err(CoreError::out_of_range("chi", chi, "finite and > 0").into());
+    }
+    let mut out = SonineLevels::default();
+    for sonine in SonineApproximation::ALL {
+        let l = diffusion::thermal_diffusion_factor(mechanics, chi, TracerOptions::new(sonine));
+        slot(&mut out, sonine, l.ok());
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -255,7 +363,32 @@ mod tests {
     #[test]
     fn bad_phi_is_an_error() {
         let m = Mechanics::new(3, 0.9, 0.9, 1.0, 1.0).unwrap();
-        let e = predict(&m, Case::II, 0.1).unwrap_err().to_string();
-        assert!(e.contains("phi = 0.1"), "{e}");
+        for phi in [-0.1, 0.6, f64::NAN] {
+            let e = predict(&m, Case::I, phi).unwrap_err().to_string();
+            assert!(e.contains("phi = "), "{e}");
+        }
+    }
+
+    #[test]
+    fn dense_case_i_has_lambda_and_records_grad_as_failure() {
+        let m = Mechanics::new(3, 0.8, 0.8, 2.0, 1.5).unwrap();
+        let p = predict(&m, Case::I, 0.1).unwrap();
+        assert!(p.chi_i.is_some() && p.lambda.second.is_some(), "{p:?}");
+        assert!(p.chi_ii.is_none() && p.failures.iter().any(|f| f.starts_with("chi_ii")));
+        // identical impurity: chi = 1, Lambda = 0 also in the dense gas
+        let m = Mechanics::new(3, 0.8, 0.8, 1.0, 1.0).unwrap();
+        let p = predict(&m, Case::I, 0.1).unwrap();
+        assert!((p.chi.unwrap() - 1.0).abs() < 1e-10);
+        for l in [p.lambda.first, p.lambda.modified, p.lambda.second] {
+            assert!(l.unwrap().abs() < 1e-10, "{l:?}");
+        }
+    }
+
+    #[test]
+    fn lambda_at_measured_chi_matches_the_case_value_at_the_theory_chi() {
+        let m = Mechanics::new(3, 0.9, 0.9, 2.0, 1.0).unwrap();
+        let p = predict(&m, Case::II, 0.0).unwrap();
+        let l = lambda_at_chi(&m, p.chi.unwrap()).unwrap();
+        assert_eq!(l, p.lambda);
     }
 }

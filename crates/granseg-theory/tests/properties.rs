@@ -179,6 +179,20 @@ proptest! {
     }
 
     #[test]
+    fn dense_case_i_prediction_is_finite(m in mechanics(), phi in 0.01f64..0.3) {
+        let p = predict(&m, Case::I, phi).unwrap();
+        for x in [p.a2, p.zeta_star, p.eta_star, p.lambda_star_ns, p.mu_star] {
+            prop_assert!(x.is_finite());
+        }
+        if let Some(chi) = p.chi_i {
+            prop_assert!(chi.is_finite() && chi > 0.0, "chi_I(phi) = {chi} at {m:?}");
+        }
+        for l in [p.lambda.first, p.lambda.modified, p.lambda.second].into_iter().flatten() {
+            prop_assert!(l.is_finite(), "Lambda = {l} at {m:?}, phi = {phi}");
+        }
+    }
+
+    #[test]
     fn identical_impurity_is_a_gas_particle(d in prop_oneof![Just(2u32), Just(3u32)],
                                             alpha in 0.2f64..=1.0) {
         let m = Mechanics::new(d, alpha, alpha, 1.0, 1.0).unwrap();

@@ -370,6 +370,7 @@ fn diffusion_and_zeta0_columns() {
             "alpha0",
             "mu",
             "omega",
+            "phi",
             "case",
             "chi",
             "D0_star_second",
@@ -377,7 +378,7 @@ fn diffusion_and_zeta0_columns() {
             "DT_star_second"
         ]
     );
-    let d0: f64 = rows[0][7].parse().unwrap();
+    let d0: f64 = rows[0][8].parse().unwrap();
     assert!(d0 > 0.0);
     let o = granseg(&["theory", "zeta0", "--chi", "0.5:2:4", "--format", "json"]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -402,7 +403,7 @@ fn marginal_curve_rows() {
     assert!(!recs.is_empty());
     for r in &recs {
         for key in [
-            "d", "alpha", "alpha0", "case", "sonine", "omega", "root", "mu",
+            "d", "alpha", "alpha0", "phi", "case", "sonine", "omega", "root", "mu",
         ] {
             assert!(r.contains_key(key), "{key} missing: {r:?}");
         }
@@ -431,4 +432,49 @@ fn marginal_curve_rows() {
     ]);
     let l = json(&o)[0]["Lambda_second"].as_f64().unwrap();
     assert!(l.abs() < 1e-8, "Lambda at the marginal mu = {l}");
+}
+
+/// The Enskog gas (phi > 0) through the CLI: Case I only, identical impurity exact, bad phi
+/// is an input error naming the range.
+#[test]
+fn dense_gas_case_i() {
+    let o = granseg(&[
+        "theory",
+        "lambda-factor",
+        "--phi",
+        "0.1,0.2",
+        "--alpha",
+        "0.8",
+        "--dim",
+        "2,3",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let recs = json(&o);
+    assert_eq!(recs.len(), 4);
+    for r in recs {
+        assert!((r["chi"].as_f64().unwrap() - 1.0).abs() < 1e-10, "{r:?}");
+        for level in ["first", "modified", "second"] {
+            let l = r[&format!("Lambda_{level}")].as_f64().unwrap();
+            assert!(l.abs() < 1e-10, "Lambda_{level} = {l}: {r:?}");
+        }
+    }
+    // Case II has no Enskog theory: empty cells and a warning, not a failure
+    let o = granseg(&[
+        "theory", "chi", "--case", "II", "--phi", "0.1", "--format", "csv",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("dilute gas only"), "{}", stderr(&o));
+    let (_, rows) = csv(&o);
+    assert_eq!(rows[0].last().unwrap(), "");
+    assert_input_error(
+        &["theory", "chi", "--phi", "0.7"],
+        &["phi = 0.7", "(0, 0.5)"],
+    );
+    assert_input_error(&["theory", "chi", "--phi", "-0.1"], &["phi = -0.1"]);
+    assert_input_error(
+        &["theory", "lambda-factor", "--phi", "0.1", "--chi", "1.1"],
+        &["--chi", "--phi"],
+    );
 }

@@ -38,7 +38,8 @@ EXAMPLES:
   granseg theory chi --case II --dim 3 --alpha 0.9 --alpha0 0.9 --omega 1 --mu 0.125:8:log:25
   granseg theory lambda --case II --alpha 0.5:1:6 --format csv
   granseg theory lambda-factor --sonine all --case I --mu 1/8,1/2,2,8 --format json
-  granseg theory marginal --alpha 0.8 --omega 0.5:2:16 --sonine second";
+  granseg theory marginal --alpha 0.8 --omega 0.5:2:16 --sonine second
+  granseg theory marginal --alpha 0.8 --phi 0.1 --omega 0.25:4:log:9   (Fig. 4, Enskog)";
 
 /// Arguments of `granseg theory`.
 #[derive(clap::Args)]
@@ -223,6 +224,15 @@ pub struct ChiFlags {
     /// Which temperature ratio: I, II, hcs or all.
     #[arg(long, value_enum, default_value_t = CaseArg::All)]
     pub case: CaseArg,
+    /// Solid volume fraction phi: 0 = dilute (Boltzmann); phi > 0 = Enskog, Case I only
+    /// (list or range).
+    #[arg(
+        long,
+        value_name = "LIST",
+        default_value = "0",
+        allow_hyphen_values = true
+    )]
+    pub phi: String,
 }
 
 /// Impurity flags plus case, Sonine level and an optional chi override.
@@ -237,9 +247,19 @@ pub struct DiffusionFlags {
     /// Sonine level of the diffusion coefficients.
     #[arg(long, value_enum, default_value_t = SonineArg::All)]
     pub sonine: SonineArg,
-    /// Use these temperature ratios chi = T0/T instead of the case's (list or range).
+    /// Use these temperature ratios chi = T0/T instead of the case's (list or range;
+    /// dilute only).
     #[arg(long, value_name = "LIST", allow_hyphen_values = true)]
     pub chi: Option<String>,
+    /// Solid volume fraction phi: 0 = dilute (Boltzmann); phi > 0 = Enskog, Case I only
+    /// (list or range).
+    #[arg(
+        long,
+        value_name = "LIST",
+        default_value = "0",
+        allow_hyphen_values = true
+    )]
+    pub phi: String,
 }
 
 /// Flags of the marginal curve.
@@ -265,6 +285,15 @@ pub struct MarginalFlags {
     /// Sonine level of the curve.
     #[arg(long, value_enum, default_value_t = SonineArg::All)]
     pub sonine: SonineArg,
+    /// Solid volume fraction phi: 0 = dilute (Boltzmann); phi > 0 = Enskog, Case I only
+    /// (list or range).
+    #[arg(
+        long,
+        value_name = "LIST",
+        default_value = "0",
+        allow_hyphen_values = true
+    )]
+    pub phi: String,
 }
 
 /// Run `granseg theory`.

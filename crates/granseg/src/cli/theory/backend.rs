@@ -3,6 +3,7 @@
 //! as empty cells with a warning.
 
 use granseg_core::{Dimension, Mechanics};
+use granseg_theory::diffusion::enskog;
 use granseg_theory::diffusion::{self, SonineApproximation, TracerOptions};
 use granseg_theory::gas::transport::CumulantCorrection;
 use granseg_theory::{impurity, shear};
@@ -93,8 +94,28 @@ pub fn zeta0(m: &Mechanics, chi: f64) -> R<[f64; 3]> {
     Ok([z.a0, z.zeta0, zm])
 }
 
-/// Temperature ratio from the given source: Case I [`impurity::temperature_ratio_white_noise`]
-/// (cumulants kept), Case II [`shear::temperature_ratio`], HCS [`impurity::temperature_ratio_hcs`].
+/// Temperature ratio from the given source at volume fraction `phi`: Case I
+/// [`impurity::temperature_ratio_white_noise`] (cumulants kept; Enskog
+/// [`enskog::temperature_ratio_white_noise`] for `phi > 0`), Case II
+/// [`shear::temperature_ratio`], HCS [`impurity::temperature_ratio_hcs`] (dilute only).
+pub fn chi_at(m: &Mechanics, source: ChiSource, phi: f64) -> R {
+    if phi > 0.0 {
+        return match source {
+            ChiSource::I => {
+                enskog::temperature_ratio_white_noise(m, phi, CumulantCorrection::FirstSonine)
+                    .map_err(s)
+            }
+            _ => Err(dilute_only(source.name())),
+        };
+    }
+    chi(m, source)
+}
+
+fn dilute_only(case: &str) -> String {
+    format!("case {case} is implemented for the dilute gas only (phi = 0)")
+}
+
+/// Dilute temperature ratio from the given source (see [`chi_at`]).
 pub fn chi(m: &Mechanics, source: ChiSource) -> R {
     match source {
         ChiSource::I => {
@@ -120,15 +141,30 @@ pub fn diffusion(m: &Mechanics, chi: f64, level: Level) -> R<[f64; 3]> {
     Ok([t.d0, t.dp, t.dt])
 }
 
+/// Enskog (`phi > 0`) Case I tracer diffusion `(D0*, Dp*, DT*, Lambda)` with `chi_I(phi)`
+/// ([`enskog::diffusion_coefficients`]).
+pub fn diffusion_dense(m: &Mechanics, phi: f64, level: Level) -> R<[f64; 4]> {
+    let t = enskog::diffusion_coefficients(
+        m,
+        phi,
+        options(level).sonine,
+        CumulantCorrection::FirstSonine,
+    )
+    .map_err(s)?;
+    Ok([t.d0, t.dp, t.dt, t.lambda])
+}
+
 /// The thermal diffusion factor `Lambda` at temperature ratio `chi`
 /// ([`diffusion::thermal_diffusion_factor`]).
 pub fn thermal_diffusion_factor(m: &Mechanics, chi: f64, level: Level) -> R {
     diffusion::thermal_diffusion_factor(m, chi, options(level)).map_err(s)
 }
 
-/// The mass ratios `mu` on the marginal curve `Lambda = 0` for each `omega`
-/// ([`diffusion::marginal_curve`], `mu` scanned in `[MU_MIN, MU_MAX]`), with the temperature
-/// ratio of `source`.
+/// The mass ratios `mu` on the marginal curve `Lambda = 0` for each `omega`, `mu` scanned in
+/// `[MU_MIN, MU_MAX]` of [`diffusion`]: dilute [`diffusion::marginal_curve`] with the
+/// temperature ratio of `source`; Enskog (`phi > 0`, Case I only)
+/// [`enskog::marginal_mass_ratios`] over the same range.
+#[allow(clippy::too_many_arguments)]
 pub fn marginal(
     d: Dimension,
     alpha: f64,
@@ -136,7 +172,35 @@ pub fn marginal(
     omegas: &[f64],
     source: ChiSource,
     level: Level,
+    phi: f64,
 ) -> R<Vec<(f64, Vec<f64>)>> {
+    if phi > 0.0 {
+        if source != ChiSource::I {
+            return Err(dilute_only(source.name()));
+        }
+        let search = enskog::MarginalSearch {
+            mu_min: diffusion::MU_MIN,
+            mu_max: diffusion::MU_MAX,
+            scan_points: diffusion::MU_SCAN_INTERVALS,
+        };
+        return omegas
+            .iter()
+            .map(|&omega| {
+                enskog::marginal_mass_ratios(
+                    d,
+                    alpha,
+                    alpha0,
+                    omega,
+                    phi,
+                    options(level).sonine,
+                    CumulantCorrection::FirstSonine,
+                    search,
+                )
+                .map(|mus| (omega, mus))
+                .map_err(s)
+            })
+            .collect();
+    }
     let chi = move |m: &Mechanics| -> granseg_theory::Result<f64> {
         match source {
             ChiSource::I => {

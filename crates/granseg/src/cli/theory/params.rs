@@ -145,3 +145,29 @@ pub fn chi_list(spec: &Option<String>) -> Result<Option<Vec<f64>>, ParamError> {
         .map(|s| parse_list("chi", s, Domain::Positive))
         .transpose()
 }
+
+/// Parse a `--phi` list: `0` (dilute) or a volume fraction in the Enskog range of every
+/// dimension of `dims` (errors name `phi`, the value and the range).
+pub fn phi_list(spec: &str, dims: &[granseg_core::Dimension]) -> Result<Vec<f64>, ParamError> {
+    let phis = parse_list("phi", spec, Domain::NonNegative)?;
+    for &phi in &phis {
+        if phi > 0.0 {
+            for &d in dims {
+                granseg_theory::gas::contact::check_volume_fraction(d, phi)
+                    .map_err(|e| ParamError(e.to_string()))?;
+            }
+        }
+    }
+    Ok(phis)
+}
+
+/// The distinct dimensions of a list of points.
+pub fn dims_of(points: &[Mechanics]) -> Vec<granseg_core::Dimension> {
+    let mut out: Vec<granseg_core::Dimension> = Vec::new();
+    for m in points {
+        if !out.contains(&m.d) {
+            out.push(m.d);
+        }
+    }
+    out
+}

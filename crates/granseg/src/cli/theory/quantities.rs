@@ -2,7 +2,9 @@
 
 use super::backend;
 use super::backend::{ChiSource, Level};
-use super::params::{GasPoint, ImpurityFlags, chi_list, mechanics_columns, mechanics_values};
+use super::params::{
+    GasPoint, ImpurityFlags, chi_list, dims_of, mechanics_columns, mechanics_values, phi_list,
+};
 use super::{
     CaseArg, ChiFlags, DiffusionFlags, GasCaseFlags, GasOnlyFlags, MarginalFlags, SonineArg,
     StateArg, StateFlags, Zeta0Flags,
@@ -380,84 +382,134 @@ pub fn zeta0(a: &Zeta0Flags) -> anyhow::Result<Table> {
 /// `granseg theory chi`.
 pub fn chi(a: &ChiFlags) -> anyhow::Result<Table> {
     let srcs = sources(a.case);
-    let cols: Vec<&str> = srcs.iter().map(|&s| chi_column(s)).collect();
-    let (mut t, points) = mech_table("Temperature ratio chi = T0/T", &a.imp, 0, &cols)?;
+    let mut cols = vec!["phi"];
+    cols.extend(srcs.iter().map(|&s| chi_column(s)));
+    let (mut t, points) = mech_table("Temperature ratio chi = T0/T", &a.imp, 1, &cols)?;
+    let phis = phi_list(&a.phi, &dims_of(&points)).map_err(input_error)?;
     for m in &points {
-        let mut row = mechanics_values(m);
-        for &s in &srcs {
-            row.push(cell(backend::chi(m, s), chi_column(s), &MechAt(m)));
-        }
-        t.push(row);
-    }
-    t.note(
-        "chi_I: chi zeta0 = mu zeta (white noise, NS); chi_II: Grad, sheared gas; \
-         chi_HCS: zeta0 = zeta (free cooling).",
-    );
-    Ok(t)
-}
-
-/// The temperature ratios of a diffusion/Lambda evaluation at one point: `(case, chi)` pairs.
-fn chis_at(
-    m: &Mechanics,
-    a: &DiffusionFlags,
-    given: &Option<Vec<f64>>,
-) -> Vec<(&'static str, Option<f64>)> {
-    match given {
-        Some(list) => list.iter().map(|&c| ("given", Some(c))).collect(),
-        None => sources(a.case)
-            .into_iter()
-            .map(|s| {
-                let c = match backend::chi(m, s) {
-                    Ok(c) => Some(c),
-                    Err(e) => {
-                        warn(chi_column(s), &e, &MechAt(m));
-                        None
-                    }
-                };
-                (s.name(), c)
-            })
-            .collect(),
-    }
-}
-
-/// `granseg theory diffusion`.
-pub fn diffusion(a: &DiffusionFlags) -> anyhow::Result<Table> {
-    let given = chi_list(&a.chi).map_err(input_error)?;
-    let lv = levels(a.sonine);
-    let mut cols = vec!["case".to_string(), "chi".to_string()];
-    for l in &lv {
-        for q in ["D0_star", "Dp_star", "DT_star"] {
-            cols.push(format!("{q}_{}", l.name()));
-        }
-    }
-    let colrefs: Vec<&str> = cols.iter().map(String::as_str).collect();
-    let (mut t, points) = mech_table(
-        "Reduced NS tracer diffusion coefficients (dilute, white-noise heated gas)",
-        &a.imp,
-        1,
-        &colrefs,
-    )?;
-    for m in &points {
-        for (case, chi) in chis_at(m, a, &given) {
+        for &phi in &phis {
             let mut row = mechanics_values(m);
-            row.push(case.into());
-            row.push(chi.into());
-            for &l in &lv {
-                let Some(c) = chi else {
-                    row.extend([Value::Missing, Value::Missing, Value::Missing]);
-                    continue;
-                };
-                match backend::diffusion(m, c, l) {
-                    Ok(v) => row.extend(v.iter().map(|&x| Value::Num(x))),
-                    Err(e) => {
-                        warn(&format!("diffusion ({})", l.name()), &e, &MechAt(m));
-                        row.extend([Value::Missing, Value::Missing, Value::Missing]);
-                    }
-                }
+            row.push(phi.into());
+            for &s in &srcs {
+                row.push(cell(backend::chi_at(m, s, phi), chi_column(s), &MechAt(m)));
             }
             t.push(row);
         }
     }
+    t.note(
+        "chi_I: chi zeta0 = mu zeta (white noise, NS; Enskog for phi > 0); chi_II: Grad, \
+         sheared gas; chi_HCS: zeta0 = zeta (free cooling); chi_II and chi_HCS dilute only.",
+    );
+    Ok(t)
+}
+
+/// One evaluation of the tracer diffusion at a point: `(case, chi, per level
+/// [D0*, Dp*, DT*, Lambda] or the error)`.
+type DiffusionRow = (&'static str, Option<f64>, Vec<backend::R<[f64; 4]>>);
+
+/// The tracer diffusion rows of one `(mechanics, phi)`: one per case of `--case` (or per
+/// given chi), each with every requested level.
+fn diffusion_rows(
+    m: &Mechanics,
+    phi: f64,
+    a: &DiffusionFlags,
+    given: &Option<Vec<f64>>,
+    lv: &[Level],
+) -> Vec<DiffusionRow> {
+    let with_chi = |chi: f64| -> Vec<backend::R<[f64; 4]>> {
+        lv.iter()
+            .map(|&l| {
+                backend::diffusion(m, chi, l).and_then(|[d0, dp, dt]| {
+                    backend::thermal_diffusion_factor(m, chi, l).map(|lam| [d0, dp, dt, lam])
+                })
+            })
+            .collect()
+    };
+    if let Some(list) = given {
+        return list
+            .iter()
+            .map(|&c| ("given", Some(c), with_chi(c)))
+            .collect();
+    }
+    sources(a.case)
+        .into_iter()
+        .map(|s| match backend::chi_at(m, s, phi) {
+            Ok(chi) => {
+                let vals = if phi > 0.0 {
+                    lv.iter()
+                        .map(|&l| backend::diffusion_dense(m, phi, l))
+                        .collect()
+                } else {
+                    with_chi(chi)
+                };
+                (s.name(), Some(chi), vals)
+            }
+            Err(e) => {
+                warn(chi_column(s), &e, &MechAt(m));
+                (s.name(), None, Vec::new())
+            }
+        })
+        .collect()
+}
+
+/// Shared body of `diffusion` and `lambda-factor`: `pick` chooses the result columns
+/// (named by `names`) among `[D0*, Dp*, DT*, Lambda]`.
+fn tracer_table(
+    a: &DiffusionFlags,
+    title: &str,
+    names: &[&str],
+    pick: &[usize],
+) -> anyhow::Result<Table> {
+    let given = chi_list(&a.chi).map_err(input_error)?;
+    let lv = levels(a.sonine);
+    let mut cols = vec!["phi".to_string(), "case".to_string(), "chi".to_string()];
+    for l in &lv {
+        for q in names {
+            cols.push(format!("{q}_{}", l.name()));
+        }
+    }
+    let colrefs: Vec<&str> = cols.iter().map(String::as_str).collect();
+    let (mut t, points) = mech_table(title, &a.imp, 2, &colrefs)?;
+    let phis = phi_list(&a.phi, &dims_of(&points)).map_err(input_error)?;
+    if given.is_some() && phis.iter().any(|&p| p > 0.0) {
+        return Err(input_error(
+            "invalid --chi with --phi > 0: a given temperature ratio is supported for the \
+             dilute gas only (phi = 0); the Enskog theory needs chi_I(phi) and its density \
+             derivative",
+        ));
+    }
+    for m in &points {
+        for &phi in &phis {
+            for (case, chi, vals) in diffusion_rows(m, phi, a, &given, &lv) {
+                let mut row = mechanics_values(m);
+                row.push(phi.into());
+                row.push(case.into());
+                row.push(chi.into());
+                for (k, &l) in lv.iter().enumerate() {
+                    match vals.get(k) {
+                        Some(Ok(v)) => row.extend(pick.iter().map(|&j| Value::Num(v[j]))),
+                        Some(Err(e)) => {
+                            warn(&format!("tracer diffusion ({})", l.name()), e, &MechAt(m));
+                            row.extend(pick.iter().map(|_| Value::Missing));
+                        }
+                        None => row.extend(pick.iter().map(|_| Value::Missing)),
+                    }
+                }
+                t.push(row);
+            }
+        }
+    }
+    Ok(t)
+}
+
+/// `granseg theory diffusion`.
+pub fn diffusion(a: &DiffusionFlags) -> anyhow::Result<Table> {
+    let mut t = tracer_table(
+        a,
+        "Reduced NS tracer diffusion coefficients (white-noise heated gas)",
+        &["D0_star", "Dp_star", "DT_star"],
+        &[0, 1, 2],
+    )?;
     t.note(
         "j0 = -m0 n0 (D0 grad ln x0 + Dp grad ln p + DT grad ln T), x0 = n0/n; \
          reduced D* = m nu D/T; Lambda = DT/D0.",
@@ -467,36 +519,12 @@ pub fn diffusion(a: &DiffusionFlags) -> anyhow::Result<Table> {
 
 /// `granseg theory lambda-factor`.
 pub fn lambda_factor(a: &DiffusionFlags) -> anyhow::Result<Table> {
-    let given = chi_list(&a.chi).map_err(input_error)?;
-    let lv = levels(a.sonine);
-    let mut cols = vec!["case".to_string(), "chi".to_string()];
-    cols.extend(lv.iter().map(|l| format!("Lambda_{}", l.name())));
-    let colrefs: Vec<&str> = cols.iter().map(String::as_str).collect();
-    let (mut t, points) = mech_table(
+    tracer_table(
+        a,
         "Thermal diffusion factor Lambda (bulk, uniform pressure; > 0: impurity to the cold wall)",
-        &a.imp,
-        1,
-        &colrefs,
-    )?;
-    for m in &points {
-        for (case, chi) in chis_at(m, a, &given) {
-            let mut row = mechanics_values(m);
-            row.push(case.into());
-            row.push(chi.into());
-            for &l in &lv {
-                row.push(match chi {
-                    Some(c) => cell(
-                        backend::thermal_diffusion_factor(m, c, l),
-                        &format!("Lambda_{}", l.name()),
-                        &MechAt(m),
-                    ),
-                    None => Value::Missing,
-                });
-            }
-            t.push(row);
-        }
-    }
-    Ok(t)
+        &["Lambda"],
+        &[3],
+    )
 }
 
 /// `granseg theory marginal`.
@@ -515,8 +543,9 @@ pub fn marginal(a: &MarginalFlags) -> anyhow::Result<Table> {
         c => sources(c),
     };
     let lv = levels(a.sonine);
+    let phis = phi_list(&a.phi, &dims_of(&bases)).map_err(input_error)?;
     let cols = [
-        "d", "alpha", "alpha0", "case", "sonine", "omega", "root", "mu",
+        "d", "alpha", "alpha0", "phi", "case", "sonine", "omega", "root", "mu",
     ];
     let mut t = Table::new(cols)
         .with_title(format!(
@@ -524,48 +553,51 @@ pub fn marginal(a: &MarginalFlags) -> anyhow::Result<Table> {
             granseg_theory::diffusion::MU_MIN,
             granseg_theory::diffusion::MU_MAX
         ))
-        .with_inputs(6);
+        .with_inputs(7);
     for m in &bases {
-        for &s in &srcs {
-            for &l in &lv {
-                let head = |omega: f64| -> Vec<Value> {
-                    vec![
-                        m.d.get().into(),
-                        m.alpha.into(),
-                        m.impurity.alpha0.into(),
-                        s.name().into(),
-                        l.name().into(),
-                        omega.into(),
-                    ]
-                };
-                match backend::marginal(m.d, m.alpha, m.impurity.alpha0, &omegas, s, l) {
-                    Ok(curve) => {
-                        for (omega, mus) in curve {
-                            if mus.is_empty() {
+        for &phi in &phis {
+            for &s in &srcs {
+                for &l in &lv {
+                    let head = |omega: f64| -> Vec<Value> {
+                        vec![
+                            m.d.get().into(),
+                            m.alpha.into(),
+                            m.impurity.alpha0.into(),
+                            phi.into(),
+                            s.name().into(),
+                            l.name().into(),
+                            omega.into(),
+                        ]
+                    };
+                    let curve =
+                        backend::marginal(m.d, m.alpha, m.impurity.alpha0, &omegas, s, l, phi);
+                    match curve {
+                        Ok(curve) => {
+                            for (omega, mus) in curve {
+                                if mus.is_empty() {
+                                    let mut row = head(omega);
+                                    row.extend([Value::Missing, Value::Missing]);
+                                    t.push(row);
+                                }
+                                for (k, mu) in mus.into_iter().enumerate() {
+                                    let mut row = head(omega);
+                                    row.extend([Value::Int(k as i64 + 1), mu.into()]);
+                                    t.push(row);
+                                }
+                            }
+                        }
+                        Err(e) => {
+                            let what = format!("marginal curve ({}, case {})", l.name(), s.name());
+                            let at = format!(
+                                "d = {}, alpha = {}, alpha0 = {}, phi = {phi}",
+                                m.d, m.alpha, m.impurity.alpha0
+                            );
+                            warn(&what, &e, &at);
+                            for &omega in &omegas {
                                 let mut row = head(omega);
                                 row.extend([Value::Missing, Value::Missing]);
                                 t.push(row);
                             }
-                            for (k, mu) in mus.into_iter().enumerate() {
-                                let mut row = head(omega);
-                                row.extend([Value::Int(k as i64 + 1), mu.into()]);
-                                t.push(row);
-                            }
-                        }
-                    }
-                    Err(e) => {
-                        warn(
-                            &format!("marginal curve ({}, case {})", l.name(), s.name()),
-                            &e,
-                            &format!(
-                                "d = {}, alpha = {}, alpha0 = {}",
-                                m.d, m.alpha, m.impurity.alpha0
-                            ),
-                        );
-                        for &omega in &omegas {
-                            let mut row = head(omega);
-                            row.extend([Value::Missing, Value::Missing]);
-                            t.push(row);
                         }
                     }
                 }
