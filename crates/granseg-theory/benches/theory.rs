@@ -6,7 +6,7 @@
 
 use divan::{Bencher, black_box};
 use granseg_core::{Dimension, Mechanics};
-use granseg_theory::diffusion::{self, SonineApproximation, TracerOptions};
+use granseg_theory::diffusion::{self, SonineApproximation, TracerOptions, enskog};
 use granseg_theory::gas::transport::CumulantCorrection;
 use granseg_theory::{impurity, shear};
 
@@ -64,17 +64,61 @@ fn lambda_second_case_ii(b: Bencher, mu: f64) {
     });
 }
 
+/// 200 values of omega in [1/5, 5], geometric.
+fn omegas_200() -> Vec<f64> {
+    (0..200)
+        .map(|i| (0.2f64.ln() + 25f64.ln() * i as f64 / 199.0).exp())
+        .collect()
+}
+
 /// The marginal curve of Fig. 4 (dilute): 200 values of omega in [1/5, 5] (geometric),
 /// `alpha = alpha0 = 0.8`, Case I chi, second Sonine (the issue's < 100 ms target).
 #[divan::bench(sample_count = 10)]
 fn marginal_curve_200(b: Bencher) {
-    let omegas: Vec<f64> = (0..200)
-        .map(|i| (0.2f64.ln() + (25f64.ln()) * i as f64 / 199.0).exp())
-        .collect();
+    let omegas = omegas_200();
     let opts = TracerOptions::new(SonineApproximation::Second);
     b.bench(|| {
         diffusion::marginal_curve_case_i(Dimension::Three, 0.8, 0.8, black_box(&omegas), opts)
             .expect("marginal curve")
+    });
+}
+
+/// The same 200-point curve with Grad's chi_II (Case II), second Sonine.
+#[divan::bench(sample_count = 5)]
+fn marginal_curve_200_case_ii(b: Bencher) {
+    let omegas = omegas_200();
+    let opts = TracerOptions::new(SonineApproximation::Second);
+    let chi = |m: &Mechanics| shear::temperature_ratio(m);
+    b.bench(|| {
+        diffusion::marginal_curve(Dimension::Three, 0.8, 0.8, black_box(&omegas), opts, &chi)
+            .expect("marginal curve")
+    });
+}
+
+/// The paper's Fig. 4 proper: the Enskog gas at phi = 0.1, 200 omegas, second Sonine,
+/// mu scanned on the dilute curve's range and resolution.
+#[divan::bench(sample_count = 3)]
+fn marginal_curve_200_enskog_phi_0_1(b: Bencher) {
+    let omegas = omegas_200();
+    let search = enskog::MarginalSearch {
+        mu_min: diffusion::MU_MIN,
+        mu_max: diffusion::MU_MAX,
+        scan_points: diffusion::MU_SCAN_INTERVALS,
+    };
+    b.bench(|| {
+        for &omega in black_box(&omegas) {
+            enskog::marginal_mass_ratios(
+                Dimension::Three,
+                0.8,
+                0.8,
+                omega,
+                0.1,
+                SonineApproximation::Second,
+                CumulantCorrection::FirstSonine,
+                search,
+            )
+            .expect("marginal mu");
+        }
     });
 }
 
