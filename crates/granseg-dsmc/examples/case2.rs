@@ -11,7 +11,7 @@ fn main() {
     let alpha: f64 = a.get(3).and_then(|s| s.parse().ok()).unwrap_or(0.9);
     let mut c = DsmcConfig::new(3, n, h);
     c.system.alpha = alpha;
-    c.system.temperature_ratio = 1.0;
+    c.system.temperature_ratio = a.get(4).and_then(|s| s.parse().ok()).unwrap_or(1.0);
     c.drive.kind = DriveKind::CaseIi;
     c.numerics.monitor_interval = Some(10.0);
     c.sampling.block_time = 100.0;

@@ -412,12 +412,12 @@ impl<const D: usize> Engine<D> {
         self.totals.impurity_violations += bt.imp.violations;
         self.monitor.steps += 1;
         if sample_now {
-            self.monitor.samples += 1;
+            self.monitor.samples += 2;
         }
         if self.sampling {
             self.sampler.steps += 1;
             if sample_now {
-                self.sampler.samples += 1;
+                self.sampler.samples += 2;
             }
         }
         self.step += 1;
@@ -932,6 +932,24 @@ fn process_block<const D: usize>(
         let mut out = CellOut::default();
         out0.iter_mut().for_each(|o| *o = CellOut::default());
         inj0.iter_mut().for_each(|x| *x = 0.0);
+        // Moments are sampled at both ends of the free flight (here: where the
+        // flight ended; after the collisions: where the next one starts), the
+        // trapezoidal rule for the time average over the flight. Sampling only
+        // at one end biases the fluxes by O(dt), e.g. q_y by (5/4) p dt dT/dy
+        // (docs/derivations/dsmc_collisions.md, section 6).
+        if ctx.sample_now {
+            let o = lc * ns * is..(lc + 1) * ns * is;
+            add_samples(
+                gas,
+                &imps,
+                &mut w.mon_gas[lc * gs..(lc + 1) * gs],
+                &mut w.mon_imp[o.clone()],
+                ctx.sampling
+                    .then_some((&mut w.smp_gas[lc * gs..(lc + 1) * gs], &mut w.smp_imp[o])),
+                &mut gtmp,
+                &mut itmp,
+            );
+        }
         if ctx.case_i {
             let en = w.ema_n[lc];
             let xi2 = if en > 0.0 {
@@ -988,29 +1006,17 @@ fn process_block<const D: usize>(
             add_rates(&mut w.smp_rates[lc * rs..(lc + 1) * rs]);
         }
         if ctx.sample_now {
-            gtmp.fill(0.0);
-            add_gas_moments(gas, &mut gtmp);
-            for (a, b) in w.mon_gas[lc * gs..(lc + 1) * gs].iter_mut().zip(&gtmp) {
-                *a += b;
-            }
-            if ctx.sampling {
-                for (a, b) in w.smp_gas[lc * gs..(lc + 1) * gs].iter_mut().zip(&gtmp) {
-                    *a += b;
-                }
-            }
-            for (k, v) in imps.iter().enumerate() {
-                itmp.fill(0.0);
-                add_imp_moments(v, &mut itmp);
-                let o = (lc * ns + k) * is;
-                for (a, b) in w.mon_imp[o..o + is].iter_mut().zip(&itmp) {
-                    *a += b;
-                }
-                if ctx.sampling {
-                    for (a, b) in w.smp_imp[o..o + is].iter_mut().zip(&itmp) {
-                        *a += b;
-                    }
-                }
-            }
+            let o = lc * ns * is..(lc + 1) * ns * is;
+            add_samples(
+                gas,
+                &imps,
+                &mut w.mon_gas[lc * gs..(lc + 1) * gs],
+                &mut w.mon_imp[o.clone()],
+                ctx.sampling
+                    .then_some((&mut w.smp_gas[lc * gs..(lc + 1) * gs], &mut w.smp_imp[o])),
+                &mut gtmp,
+                &mut itmp,
+            );
         }
         tot.gas.collisions += out.collisions;
         tot.gas.candidates += out.candidates;
@@ -1021,6 +1027,46 @@ fn process_block<const D: usize>(
         }
     }
     tot
+}
+
+/// Add the moments of a cell's gas and impurities to the monitor sums and,
+/// when sampling, to the block sums.
+fn add_samples<const D: usize>(
+    gas: &[[f64; D]],
+    imps: &[&mut [[f64; D]]],
+    mon_gas: &mut [f64],
+    mon_imp: &mut [f64],
+    smp: Option<(&mut [f64], &mut [f64])>,
+    gtmp: &mut [f64],
+    itmp: &mut [f64],
+) {
+    let is = imp_stride(D);
+    gtmp.fill(0.0);
+    add_gas_moments(gas, gtmp);
+    for (a, b) in mon_gas.iter_mut().zip(gtmp.iter()) {
+        *a += b;
+    }
+    let (mut sg, mut si) = match smp {
+        Some((g, i)) => (Some(g), Some(i)),
+        None => (None, None),
+    };
+    if let Some(sg) = sg.as_mut() {
+        for (a, b) in sg.iter_mut().zip(gtmp.iter()) {
+            *a += b;
+        }
+    }
+    for (k, v) in imps.iter().enumerate() {
+        itmp.fill(0.0);
+        add_imp_moments(v, itmp);
+        for (a, b) in mon_imp[k * is..(k + 1) * is].iter_mut().zip(itmp.iter()) {
+            *a += b;
+        }
+        if let Some(si) = si.as_mut() {
+            for (a, b) in si[k * is..(k + 1) * is].iter_mut().zip(itmp.iter()) {
+                *a += b;
+            }
+        }
+    }
 }
 
 /// Case II initial guess of `U+ = -U-`: Navier-Stokes simple shear with local

@@ -412,3 +412,34 @@ fn case_i_and_ii_identical_impurity_full() {
         assert!(lam.abs() < 3.0 * lae + 0.005, "Lambda = {lam} +- {lae}");
     }
 }
+
+#[test]
+fn homogeneous_white_noise_a2_disks_fast() {
+    let alpha = 0.5;
+    let mut cfg = homogeneous(alpha, 20_000, 0.05, 10);
+    cfg.system.d = 2;
+    let mut sim = Engine::<2>::new(&cfg, 8).unwrap();
+    sim.advance(3000);
+    let mut a2s = Vec::new();
+    for _ in 0..10 {
+        let (mut s2, mut s4, mut n) = (0.0, 0.0, 0.0);
+        for _ in 0..40 {
+            sim.advance(20);
+            for vi in sim.gas().1 {
+                let v2 = vi[0] * vi[0] + vi[1] * vi[1];
+                s2 += v2;
+                s4 += v2 * v2;
+                n += 1.0;
+            }
+        }
+        let (m2, m4) = (s2 / n, s4 / n);
+        a2s.push(2.0 / 4.0 * m4 / (m2 * m2) - 1.0);
+    }
+    let (a2, e) = mean_err(&a2s);
+    let th = units::a2_white_noise(2, alpha);
+    println!("disks, white noise alpha = {alpha}: a2 = {a2:.5} +- {e:.5}, Sonine {th:.5}");
+    assert!(
+        (a2 - th).abs() < 3.0 * e + 3e-3,
+        "a2 = {a2} +- {e}, theory {th}"
+    );
+}
