@@ -169,3 +169,44 @@ fn resume_of_a_directory_without_checkpoint_is_an_input_error() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("no checkpoint.json"));
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn ctrl_c_writes_a_checkpoint_and_the_run_resumes() {
+    let cfg = config("case1_small.toml");
+    let d = tmpdir("sigint");
+    let child = granseg()
+        .args(["dsmc", "run", "--quiet", "--out"])
+        .arg(&d)
+        .arg(&cfg)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // config.toml is written after the handler is installed.
+    let t0 = std::time::Instant::now();
+    while !d.join("config.toml").exists() && t0.elapsed().as_secs() < 30 {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    if d.join("summary.json").exists() {
+        // The run was faster than the signal: nothing to resume.
+        std::fs::remove_dir_all(&d).unwrap();
+        return;
+    }
+    assert!(
+        stderr.contains("interrupted at step") && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    assert!(d.join("checkpoint.json").exists());
+    ok(run(&["--resume"], &[&d]));
+    assert!(d.join("summary.json").exists());
+    assert_eq!(summary(&d)["run"]["sessions"], 2);
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -101,6 +101,8 @@ fn check_command(a: CheckArgs) -> Result<()> {
 }
 
 fn run_command(a: RunArgs) -> Result<()> {
+    // Ctrl-C from here on writes a checkpoint instead of killing the process.
+    crate::run::interrupt::install();
     let threads = a.threads;
     if let Some(t) = threads
         && !(1..=1024).contains(&t)
