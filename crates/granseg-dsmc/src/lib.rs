@@ -30,6 +30,7 @@ pub mod bench;
 pub mod collide;
 pub mod config;
 pub mod engine;
+pub mod enskog;
 pub mod error;
 mod particles;
 pub mod sums;

@@ -1,0 +1,987 @@
+//! DSMC of the inelastic **Enskog** equation in the slab (Montanero and Santos
+//! 1996, "Monte Carlo simulation method for the Enskog equation", Phys. Fluids
+//! 8, 1981), resolved along y only; derivation in `docs/derivations/dsmc_enskog.md`.
+//!
+//! Reduced units `m = sigma = 1`, `T- = 1`. The gas has a physical number
+//! density: the config must give `system.h_sigma` and `system.density`
+//! (`n` in `sigma^-d`), the solid volume fraction is
+//! `phi = n pi sigma^3/6` (`d = 3`) or `n pi sigma^2/4` (`d = 2`), valid in
+//! `(0, 0.5)` for spheres and `(0, 0.65)` for disks
+//! ([`granseg_theory::gas::contact::check_volume_fraction`]).
+//!
+//! One step of length `dt`:
+//! 1. free flight (walls as in the Boltzmann engine, or periodic in y with
+//!    [`EnskogOptions::periodic`]), counting sort by cell;
+//! 2. cell by cell (sequentially, random stream `(seed, step, cell, 1)`, so the
+//!    result never depends on the number of threads): Case I kicks, then
+//!    gas-gas and impurity-gas candidates interleaved in time (one merged
+//!    majorant Poisson process). A candidate picks a particle `i` of the cell
+//!    and a direction `s` uniform on the unit sphere; the partner `j` is drawn
+//!    from the cell containing `y_i - sigma_ij s_y` (none if that point lies
+//!    beyond a wall). It is accepted with probability
+//!    `chi(y_i - sigma_ij s_y/2) N_j max(0, -s.g) / (chi_max N_max g_max)`,
+//!    `chi` the contact value (Carnahan-Starling / Henderson for gas-gas,
+//!    BMCSL / Jenkins-Mancini tracer limit for impurity-gas,
+//!    [`granseg_theory::gas::contact`]) at the locally measured volume
+//!    fraction (running average of the cell count), `N_j` the partner cell's
+//!    count, and the majorants taken over the cells within `sigma_ij` of the
+//!    cell. Candidate rates: `R = (1/2) N_c Omega_d sigma^{d-1} (w/dy) chi_max
+//!    N_max g_max` (gas-gas, both velocities change), `R_k = N_k Omega_d
+//!    sigma_k^{d-1} (w/dy) chi0_max N_max g0_max` (impurity `k`, only the
+//!    impurity changes), `Omega_d = 4 pi` (`d = 3`), `2 pi` (`d = 2`).
+//! 3. collisional transfer: the momentum `dp_i` and energy
+//!    `(dE_i - dE_j)/2` gained by `i` cross every plane between `y_j` and
+//!    `y_i`; each cell receives `sign(y_i - y_j) X L_cell` (`L_cell` the
+//!    overlap of the segment with the cell), which, scaled by `w/(dy t)`, is
+//!    the collisional part of `P_yy`, `P_xy`, `q_y` averaged over the cell.
+//!
+//! Block profiles carry the fields of [`granseg_analysis::profile::field`]
+//! with `pyy`, `pxy`, `qy` the totals (kinetic plus collisional) and the
+//! parts in [`field_enskog`].
+
+use crate::collide::{SpeciesKernel, kick_gas, kick_test, unit};
+use crate::config::{Derived, DriveKind, DsmcConfig, WallKind, XiSource};
+use crate::error::{DsmcError, Result};
+use crate::particles::{Grid, Wall, free_flight};
+use crate::sums::{
+    self, FieldScale, Sums, add_gas_moments, add_imp_moments, gas_stride, imp_stride, rate_stride,
+};
+use crate::units;
+use granseg_analysis::profile::{BlockProfile, ProfileSeries, field};
+use granseg_core::Dimension;
+use granseg_core::collision::{collide_pair, collide_test_particle};
+use granseg_core::rng::{Rng, stream};
+use granseg_theory::gas::contact;
+use rand::{Rng as _, RngExt};
+use rand_distr::{Distribution, Poisson, StandardNormal};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// Names of the extra fields of an Enskog block profile.
+pub mod field_enskog {
+    /// Kinetic part of `P_yy`, `n T_yy`.
+    pub const PYY_KINETIC: &str = "pyy_kinetic";
+    /// Collisional-transfer part of `P_yy`.
+    pub const PYY_COLLISIONAL: &str = "pyy_collisional";
+    /// Collisional-transfer part of `P_xy`.
+    pub const PXY_COLLISIONAL: &str = "pxy_collisional";
+    /// Collisional-transfer part of `q_y`.
+    pub const QY_COLLISIONAL: &str = "qy_collisional";
+    /// Gas-gas contact value used in the cell (time average), `chi(phi_local)`.
+    pub const CHI: &str = "chi";
+}
+
+/// Options of the Enskog engine that the Boltzmann config does not have.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct EnskogOptions {
+    /// Periodic in y (homogeneous tests): the walls are ignored, free flight
+    /// and partner positions wrap around `h`.
+    #[serde(default)]
+    pub periodic: bool,
+}
+
+/// Volume of one particle, `V_d = pi sigma^3/6` (`d = 3`) or `pi sigma^2/4` (`d = 2`).
+pub fn particle_volume(d: usize) -> f64 {
+    if d == 3 { PI / 6.0 } else { PI / 4.0 }
+}
+
+/// Solid volume fraction `phi = n V_d` of number density `n` (`sigma^-d`).
+pub fn volume_fraction(d: usize, n: f64) -> f64 {
+    n * particle_volume(d)
+}
+
+/// Number density `n = phi / V_d` of volume fraction `phi`.
+pub fn density_for_volume_fraction(d: usize, phi: f64) -> f64 {
+    phi / particle_volume(d)
+}
+
+fn dimension(d: usize) -> Dimension {
+    if d == 3 {
+        Dimension::Three
+    } else {
+        Dimension::Two
+    }
+}
+
+/// Validate an Enskog run: the config must be valid, give the physical
+/// density (`system.h_sigma` and `system.density`) with `phi` in the range of
+/// [`contact::check_volume_fraction`], and `h > 2 sigma_max`. Returns the
+/// derived quantities and `phi`.
+pub fn validate(cfg: &DsmcConfig) -> Result<(Derived, f64)> {
+    let dv = cfg.validate()?;
+    let Some(n) = cfg.system.density else {
+        return Err(DsmcError::invalid(
+            "system.density",
+            "none",
+            "given (with system.h_sigma) for an Enskog run: the volume fraction phi = n V_d is physical",
+        ));
+    };
+    let d = dv.d;
+    let phi = volume_fraction(d, n);
+    let dim = dimension(d);
+    if contact::check_volume_fraction(dim, phi).is_err() {
+        let max = contact::max_volume_fraction(dim);
+        return Err(DsmcError::invalid(
+            "phi (system.density x V_d)",
+            format!("{phi} (system.density = {n})"),
+            format!(
+                "in (0, {max}) for d = {d} (system.density in (0, {}))",
+                density_for_volume_fraction(d, max)
+            ),
+        ));
+    }
+    let smax = cfg
+        .impurities
+        .iter()
+        .map(|s| 0.5 * (1.0 + s.omega))
+        .fold(1.0f64, f64::max);
+    if dv.h <= 2.0 * smax {
+        return Err(DsmcError::invalid(
+            "system.h_sigma",
+            dv.h,
+            format!(
+                "larger than twice the largest contact distance ({})",
+                2.0 * smax
+            ),
+        ));
+    }
+    Ok((dv, phi))
+}
+
+/// Warnings of an Enskog run: those of [`DsmcConfig::warnings`] plus the
+/// resolution of the non-local step. The partner sits `sigma` away; with
+/// cells wider than `sigma` the partner is mostly drawn from the particle's
+/// own cell and the density variation over `sigma` is lost (the non-local
+/// step is under-resolved). A cell much narrower than `sigma` (`< sigma/8`)
+/// holds few particles and makes the local density, hence the contact value,
+/// noisy; both are reported.
+pub fn warnings(cfg: &DsmcConfig) -> Vec<String> {
+    let mut w = cfg.warnings();
+    let Ok((dv, _)) = validate(cfg) else {
+        return w;
+    };
+    if dv.dy > 1.0 {
+        w.push(format!(
+            "numerics.cells = {}: cell width {:.3} sigma exceeds a particle diameter: the non-local Enskog step is under-resolved",
+            dv.cells, dv.dy
+        ));
+    }
+    if dv.dy < 0.125 {
+        w.push(format!(
+            "numerics.cells = {}: cell width {:.3} sigma is below sigma/8: few particles per cell make the local contact value noisy",
+            dv.cells, dv.dy
+        ));
+    }
+    w
+}
+
+/// Counters of an Enskog run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct EnskogTotals {
+    /// Gas-gas collisions.
+    pub collisions: u64,
+    /// Gas-gas candidates.
+    pub candidates: u64,
+    /// Gas-gas candidates above the majorant (majorant raised).
+    pub violations: u64,
+    /// Gas-gas candidates whose partner point was beyond a wall.
+    pub beyond_wall: u64,
+    /// Impurity-gas collisions (all species).
+    pub impurity_collisions: u64,
+    /// Impurity-gas candidates.
+    pub impurity_candidates: u64,
+}
+
+#[derive(Debug, Clone)]
+struct Set<const D: usize> {
+    y: Vec<f64>,
+    v: Vec<[f64; D]>,
+    off: Vec<usize>,
+    mass: f64,
+    cell: Vec<u32>,
+    y2: Vec<f64>,
+    v2: Vec<[f64; D]>,
+}
+
+impl<const D: usize> Set<D> {
+    fn sort(&mut self, grid: &Grid) {
+        let n = self.y.len();
+        self.cell.clear();
+        let mut counts = vec![0usize; grid.cells + 1];
+        for &y in &self.y {
+            let c = grid.cell_of(y);
+            self.cell.push(c as u32);
+            counts[c + 1] += 1;
+        }
+        for c in 0..grid.cells {
+            counts[c + 1] += counts[c];
+        }
+        self.off.clone_from(&counts);
+        self.y2.resize(n, 0.0);
+        self.v2.resize(n, [0.0; D]);
+        for i in 0..n {
+            let c = self.cell[i] as usize;
+            let k = counts[c];
+            counts[c] += 1;
+            self.y2[k] = self.y[i];
+            self.v2[k] = self.v[i];
+        }
+        std::mem::swap(&mut self.y, &mut self.y2);
+        std::mem::swap(&mut self.v, &mut self.v2);
+    }
+}
+
+/// The Enskog DSMC engine with `D`-component velocities (`D = 2` disks, `D = 3` spheres).
+#[derive(Debug, Clone)]
+pub struct EnskogSlab<const D: usize> {
+    cfg: DsmcConfig,
+    opts: EnskogOptions,
+    dv: Derived,
+    phi: f64,
+    seed: u64,
+    grid: Grid,
+    walls: [Wall; 2],
+    gas: Set<D>,
+    imp: Vec<Set<D>>,
+    species: Vec<SpeciesKernel>,
+    /// Contact distances `sigma_k = (1 + omega_k)/2`.
+    sigma0: Vec<f64>,
+    omega: Vec<f64>,
+    masses: Vec<f64>,
+    step: u64,
+    gmax: Vec<f64>,
+    gmax0: Vec<f64>,
+    /// Running average of the gas count per cell (local density for `chi`).
+    n_avg: Vec<f64>,
+    ema_n: Vec<f64>,
+    ema_diss: Vec<f64>,
+    sampler: Sums,
+    /// Collisional transfer sums per cell: `P_yy`, `P_xy`, `q_y`, `chi` (per step).
+    coll: Vec<f64>,
+    sampling: bool,
+    totals: EnskogTotals,
+}
+
+const PURPOSE_CELL: u64 = 1;
+const PURPOSE_INIT: u64 = 7;
+const PURPOSE_FLIGHT: u64 = 1000;
+
+/// A unit vector uniform on the sphere (`D = 3`, Marsaglia 1972) or circle (`D = 2`).
+#[inline(always)]
+fn uniform_direction<const D: usize>(rng: &mut Rng) -> [f64; D] {
+    let mut s = [0.0; D];
+    if D == 3 {
+        loop {
+            let a = 2.0 * unit(rng.next_u64()) - 1.0;
+            let b = 2.0 * unit(rng.next_u64()) - 1.0;
+            let r2 = a * a + b * b;
+            if r2 >= 1.0 {
+                continue;
+            }
+            let f = 2.0 * (1.0 - r2).sqrt();
+            s[0] = a * f;
+            s[1] = b * f;
+            s[2] = 1.0 - 2.0 * r2;
+            return s;
+        }
+    } else {
+        let t = 2.0 * PI * unit(rng.next_u64());
+        s[0] = t.cos();
+        s[1] = t.sin();
+        s
+    }
+}
+
+/// Total solid angle `Omega_d`: `4 pi` (`d = 3`), `2 pi` (`d = 2`).
+fn solid_angle(d: usize) -> f64 {
+    if d == 3 { 4.0 * PI } else { 2.0 * PI }
+}
+
+impl<const D: usize> EnskogSlab<D> {
+    /// A new run (validated by [`validate`]); initial state as in the
+    /// Boltzmann engine: uniform density, Maxwellian at the temperature
+    /// interpolated between thermal walls (or their mean), walls at rest
+    /// unless their velocity is given. Case II is not supported (error).
+    pub fn new(cfg: &DsmcConfig, opts: EnskogOptions, seed: u64) -> Result<Self> {
+        let (dv, phi) = validate(cfg)?;
+        if dv.d != D {
+            return Err(DsmcError::invalid(
+                "system.d",
+                dv.d,
+                format!("{D} for this engine"),
+            ));
+        }
+        if cfg.drive.kind == DriveKind::CaseIi {
+            return Err(DsmcError::invalid(
+                "drive.kind",
+                "case_ii",
+                "none, elastic or case_i for the Enskog engine",
+            ));
+        }
+        if cfg.drive.kind == DriveKind::CaseI && cfg.drive.xi == XiSource::Theory {
+            return Err(DsmcError::invalid(
+                "drive.xi",
+                "theory",
+                "measured for the Enskog engine (the dilute zeta* does not apply)",
+            ));
+        }
+        let grid = Grid::new(dv.cells, dv.h, 1);
+        let t_hi = dv.t_upper;
+        let therm = !opts.periodic
+            && cfg.walls.lower.kind == WallKind::Thermal
+            && cfg.walls.upper.kind == WallKind::Thermal;
+        let walls = [
+            Wall {
+                kind: cfg.walls.lower.kind,
+                temperature: 1.0,
+                velocity: cfg.walls.lower.velocity.unwrap_or(0.0),
+            },
+            Wall {
+                kind: cfg.walls.upper.kind,
+                temperature: t_hi,
+                velocity: cfg.walls.upper.velocity.unwrap_or(0.0),
+            },
+        ];
+        let h = dv.h;
+        let t_of = |y: f64| {
+            let x = (y + 0.5 * h) / h;
+            if therm {
+                1.0 + (t_hi - 1.0) * x
+            } else {
+                0.5 * (1.0 + t_hi)
+            }
+        };
+        let make = |set: u64, n: usize, mass: f64| {
+            let mut rng = stream(seed, u64::MAX, set, PURPOSE_INIT);
+            let mut y = Vec::with_capacity(n);
+            let mut v = Vec::with_capacity(n);
+            for _ in 0..n {
+                let yi = h * (rng.random::<f64>() - 0.5);
+                let s = (t_of(yi) / mass).sqrt();
+                let mut vi = [0.0; D];
+                for vk in vi.iter_mut() {
+                    let z: f64 = rng.sample(StandardNormal);
+                    *vk = s * z;
+                }
+                y.push(yi);
+                v.push(vi);
+            }
+            let mut p = Set {
+                y,
+                v,
+                off: Vec::new(),
+                mass,
+                cell: Vec::new(),
+                y2: Vec::new(),
+                v2: Vec::new(),
+            };
+            p.sort(&grid);
+            p
+        };
+        let gas = make(0, dv.n_gas, 1.0);
+        let mut imp = Vec::new();
+        let mut species = Vec::new();
+        let (mut sigma0, mut omega, mut masses) = (Vec::new(), Vec::new(), Vec::new());
+        for (k, s) in cfg.impurities.iter().enumerate() {
+            imp.push(make(1 + k as u64, s.particles as usize, s.mu));
+            species.push(SpeciesKernel {
+                mass: s.mu,
+                alpha0: s.alpha0,
+                cross: units::cross_section(D, 0.5 * (1.0 + s.omega)),
+            });
+            sigma0.push(0.5 * (1.0 + s.omega));
+            omega.push(s.omega);
+            masses.push(s.mu);
+        }
+        let ns = species.len();
+        let t_max = t_hi.max(1.0);
+        let gmax = vec![3.0 * (2.0 * t_max).sqrt(); dv.cells];
+        let mut gmax0 = vec![0.0; dv.cells * ns];
+        for c in 0..dv.cells {
+            for (k, sp) in species.iter().enumerate() {
+                gmax0[c * ns + k] = 3.0 * (2.0 * t_max * 0.5 * (1.0 + 1.0 / sp.mass)).sqrt();
+            }
+        }
+        let counts: Vec<f64> = (0..dv.cells)
+            .map(|c| (gas.off[c + 1] - gas.off[c]) as f64)
+            .collect();
+        Ok(EnskogSlab {
+            cfg: cfg.clone(),
+            opts,
+            dv,
+            phi,
+            seed,
+            grid,
+            walls,
+            gas,
+            imp,
+            species,
+            sigma0,
+            omega,
+            masses,
+            step: 0,
+            gmax,
+            gmax0,
+            n_avg: counts.clone(),
+            ema_n: counts,
+            ema_diss: vec![0.0; dv.cells],
+            sampler: Sums::new(D, dv.cells, ns),
+            coll: vec![0.0; dv.cells * 4],
+            sampling: false,
+            totals: EnskogTotals::default(),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &DsmcConfig {
+        &self.cfg
+    }
+    /// The Enskog options.
+    pub fn options(&self) -> EnskogOptions {
+        self.opts
+    }
+    /// Derived quantities (density, `h`, dilute mean free path and time, `dt`, cells, weight).
+    pub fn derived(&self) -> &Derived {
+        &self.dv
+    }
+    /// Mean volume fraction `phi = n V_d`.
+    pub fn volume_fraction(&self) -> f64 {
+        self.phi
+    }
+    /// Steps done.
+    pub fn step_count(&self) -> u64 {
+        self.step
+    }
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        self.step as f64 * self.dv.dt
+    }
+    /// Counters.
+    pub fn totals(&self) -> EnskogTotals {
+        self.totals
+    }
+    /// Gas positions and velocities (sorted by cell).
+    pub fn gas(&self) -> (&[f64], &[[f64; D]]) {
+        (&self.gas.y, &self.gas.v)
+    }
+
+    /// Advance `n` steps.
+    pub fn advance(&mut self, n: u64) {
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    fn stream_set(&self, set: &mut Set<D>, key: u64) {
+        let dt = self.dv.dt;
+        let h = self.dv.h;
+        let half = 0.5 * h;
+        let mut rng: Option<Rng> = None;
+        let k = (self.seed, self.step, key, PURPOSE_FLIGHT);
+        for (y, v) in set.y.iter_mut().zip(set.v.iter_mut()) {
+            if self.opts.periodic {
+                let mut yn = *y + v[1] * dt;
+                yn -= h * ((yn + half) / h).floor();
+                *y = yn.clamp(-half, half);
+            } else {
+                free_flight(y, v, dt, half, &self.walls, set.mass, &mut rng, k);
+            }
+        }
+    }
+
+    /// Local contact values per cell from the running average of the count.
+    fn contact_values(&self) -> (Vec<f64>, Vec<f64>) {
+        let dim = dimension(D);
+        let ns = self.species.len();
+        let scale = self.dv.weight / self.dv.dy * particle_volume(D);
+        let pmax = contact::max_volume_fraction(dim) * (1.0 - 1e-9);
+        let mut chi = Vec::with_capacity(self.dv.cells);
+        let mut chi0 = Vec::with_capacity(self.dv.cells * ns);
+        for c in 0..self.dv.cells {
+            let phi = (self.n_avg[c] * scale).min(pmax);
+            if phi <= 0.0 {
+                chi.push(1.0);
+                chi0.extend(std::iter::repeat_n(1.0, ns));
+                continue;
+            }
+            chi.push(contact::contact_value(dim, phi).unwrap_or(1.0));
+            for k in 0..ns {
+                chi0.push(contact::impurity_contact_value(dim, phi, self.omega[k]).unwrap_or(1.0));
+            }
+        }
+        (chi, chi0)
+    }
+
+    /// Cell of position `y` (wrapped if periodic); `None` beyond a wall.
+    #[inline(always)]
+    fn cell_at(&self, y: f64) -> Option<usize> {
+        let half = 0.5 * self.dv.h;
+        if self.opts.periodic {
+            let h = self.dv.h;
+            let yy = y - h * ((y + half) / h).floor();
+            Some(self.grid.cell_of(yy))
+        } else if y < -half || y > half {
+            None
+        } else {
+            Some(self.grid.cell_of(y))
+        }
+    }
+
+    /// One step: free flight, sort, kicks and non-local collisions cell by cell, sampling.
+    pub fn step(&mut self) {
+        let mut gas = std::mem::replace(
+            &mut self.gas,
+            Set {
+                y: Vec::new(),
+                v: Vec::new(),
+                off: Vec::new(),
+                mass: 1.0,
+                cell: Vec::new(),
+                y2: Vec::new(),
+                v2: Vec::new(),
+            },
+        );
+        if self.step > 0 {
+            self.stream_set(&mut gas, 0);
+            gas.sort(&self.grid);
+        }
+        let mut imp = std::mem::take(&mut self.imp);
+        if self.step > 0 {
+            for (k, p) in imp.iter_mut().enumerate() {
+                self.stream_set(p, 1 + k as u64);
+                p.sort(&self.grid);
+            }
+        }
+        self.collide_all(&mut gas, &mut imp);
+        self.gas = gas;
+        self.imp = imp;
+        self.step += 1;
+    }
+
+    fn collide_all(&mut self, gas: &mut Set<D>, imp: &mut [Set<D>]) {
+        let cells = self.dv.cells;
+        let ns = self.species.len();
+        let dt = self.dv.dt;
+        let dy = self.dv.dy;
+        let w_dy = self.dv.weight / dy;
+        let eps = (dt / (self.cfg.drive.relax_time * self.dv.mean_free_time)).min(1.0);
+        // local density average (for the contact value)
+        for c in 0..cells {
+            let n = (gas.off[c + 1] - gas.off[c]) as f64;
+            self.n_avg[c] += eps * (n - self.n_avg[c]);
+        }
+        let (chi, chi0) = self.contact_values();
+        let count = |c: usize| gas.off[c + 1] - gas.off[c];
+        // majorants of N and chi over the cells within reach
+        let reach = |sig: f64| (sig / dy).ceil() as isize;
+        let window_max = |c: usize, r: isize, f: &dyn Fn(usize) -> f64| {
+            let mut m = 0.0f64;
+            for o in -r..=r {
+                let cc = c as isize + o;
+                let cc = if self.opts.periodic {
+                    cc.rem_euclid(cells as isize) as usize
+                } else if cc < 0 || cc >= cells as isize {
+                    continue;
+                } else {
+                    cc as usize
+                };
+                m = m.max(f(cc));
+            }
+            m
+        };
+        let r_gas = reach(1.0);
+        let nmax: Vec<f64> = (0..cells)
+            .map(|c| window_max(c, r_gas, &|cc| count(cc) as f64))
+            .collect();
+        let chimax: Vec<f64> = (0..cells)
+            .map(|c| window_max(c, r_gas, &|cc| chi[cc]))
+            .collect();
+        let mut nmax0 = vec![0.0; cells * ns];
+        let mut chimax0 = vec![0.0; cells * ns];
+        for k in 0..ns {
+            let r = reach(self.sigma0[k]);
+            for c in 0..cells {
+                nmax0[c * ns + k] = window_max(c, r, &|cc| count(cc) as f64);
+                chimax0[c * ns + k] = window_max(c, r, &|cc| chi0[cc * ns + k]);
+            }
+        }
+        let omega_d = solid_angle(D);
+        let cross_g = omega_d; // sigma = 1
+        let cross0: Vec<f64> = self
+            .sigma0
+            .iter()
+            .map(|s| omega_d * s.powi(D as i32 - 1))
+            .collect();
+        let alpha = self.cfg.system.alpha;
+        let case_i = self.cfg.drive.kind == DriveKind::CaseI;
+        let sample_now = self.step.is_multiple_of(self.cfg.sampling.sample_every);
+        let rs = rate_stride(ns);
+        let gs = gas_stride(D);
+        let is = imp_stride(D);
+        let mut rates = vec![0.0; cells * rs];
+        let mut viol_g = vec![0.0f64; cells];
+        let mut viol_0 = vec![0.0f64; cells * ns];
+        let (h, half) = (self.dv.h, 0.5 * self.dv.h);
+        let periodic = self.opts.periodic;
+        let mut coll = std::mem::take(&mut self.coll);
+        let sampling = self.sampling;
+        for c in 0..cells {
+            let mut rng = stream(self.seed, self.step, c as u64, PURPOSE_CELL);
+            let (g0, g1) = (gas.off[c], gas.off[c + 1]);
+            let n_c = g1 - g0;
+            let mut injected = 0.0;
+            if case_i {
+                let en = self.ema_n[c];
+                let xi2 = if en > 0.0 {
+                    2.0 * self.ema_diss[c] / (D as f64 * en * dt)
+                } else {
+                    0.0
+                };
+                let x = xi2.max(0.0) * dt;
+                injected = kick_gas(&mut gas.v[g0..g1], x, &mut rng);
+                for (k, p) in imp.iter_mut().enumerate() {
+                    let (a, b) = (p.off[c], p.off[c + 1]);
+                    rates[c * rs + 5 + 3 * k] +=
+                        kick_test(&mut p.v[a..b], x, species_mass(&self.species, k), &mut rng);
+                }
+            }
+            rates[c * rs + 2] += injected;
+            let gm = self.gmax[c];
+            let rate_g = if n_c >= 1 {
+                0.5 * n_c as f64 * cross_g * w_dy * nmax[c] * chimax[c] * gm
+            } else {
+                0.0
+            };
+            let mut total = rate_g;
+            let mut rk = vec![0.0; ns];
+            for k in 0..ns {
+                let nk = (imp[k].off[c + 1] - imp[k].off[c]) as f64;
+                rk[k] = nk
+                    * cross0[k]
+                    * w_dy
+                    * nmax0[c * ns + k]
+                    * chimax0[c * ns + k]
+                    * self.gmax0[c * ns + k];
+                total += rk[k];
+            }
+            let mut dissipated = 0.0;
+            if total > 0.0 && total.is_finite() {
+                let mean = total * dt;
+                let ncand = match Poisson::new(mean) {
+                    Ok(d) => {
+                        let x: f64 = d.sample(&mut rng);
+                        x as u64
+                    }
+                    Err(_) => mean.round() as u64,
+                };
+                for _ in 0..ncand {
+                    let mut u = unit(rng.next_u64()) * total;
+                    let mut kind = usize::MAX;
+                    if u >= rate_g {
+                        u -= rate_g;
+                        kind = ns - 1;
+                        for (k, r) in rk.iter().enumerate() {
+                            if u < *r {
+                                kind = k;
+                                break;
+                            }
+                            u -= r;
+                        }
+                    }
+                    let s: [f64; D] = uniform_direction(&mut rng);
+                    let r = rng.next_u64();
+                    if kind == usize::MAX {
+                        self.totals.candidates += 1;
+                        let i = g0 + (((r >> 32) * n_c as u64) >> 32) as usize;
+                        let yi = gas.y[i];
+                        let yj = yi - s[1];
+                        let Some(cj) = self.cell_at(yj) else {
+                            self.totals.beyond_wall += 1;
+                            continue;
+                        };
+                        let same = cj == c;
+                        let nj = count(cj) - usize::from(same);
+                        if nj == 0 {
+                            continue;
+                        }
+                        let mut jl = (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+                        let j = if same {
+                            if g0 + jl >= i {
+                                jl += 1;
+                            }
+                            g0 + jl
+                        } else {
+                            gas.off[cj] + jl
+                        };
+                        let (vi, vj) = (gas.v[i], gas.v[j]);
+                        let mut sg = 0.0;
+                        for k in 0..D {
+                            sg += s[k] * (vi[k] - vj[k]);
+                        }
+                        if sg >= 0.0 {
+                            continue;
+                        }
+                        let cm = self.cell_at(yi - 0.5 * s[1]).unwrap_or(c);
+                        let num = chi[cm] * nj as f64;
+                        let den = chimax[c] * nmax[c];
+                        let lim = unit(rng.next_u64()) * den * gm;
+                        if -sg > gm {
+                            self.totals.violations += 1;
+                            viol_g[c] = viol_g[c].max(-sg);
+                            if lim >= num * gm {
+                                continue;
+                            }
+                        } else if lim >= num * (-sg) {
+                            continue;
+                        }
+                        let (mut a, mut b) = (vi, vj);
+                        dissipated += collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &s);
+                        gas.v[i] = a;
+                        gas.v[j] = b;
+                        self.totals.collisions += 1;
+                        rates[c * rs] += 1.0;
+                        if sampling {
+                            let (mut ei, mut ej) = (0.0, 0.0);
+                            for k in 0..D {
+                                ei += a[k] * a[k] - vi[k] * vi[k];
+                                ej += b[k] * b[k] - vj[k] * vj[k];
+                            }
+                            let de = 0.25 * (ei - ej);
+                            let x = [a[1] - vi[1], a[0] - vi[0], de];
+                            add_segment(&mut coll, yj, yi, &x, dy, cells, h, half, periodic);
+                        }
+                    } else {
+                        let k = kind;
+                        self.totals.impurity_candidates += 1;
+                        let p = &mut imp[k];
+                        let (a0, a1) = (p.off[c], p.off[c + 1]);
+                        let i = a0 + (((r >> 32) * (a1 - a0) as u64) >> 32) as usize;
+                        let yi = p.y[i];
+                        let sk = self.sigma0[k];
+                        let Some(cj) = self.cell_at(yi - sk * s[1]) else {
+                            continue;
+                        };
+                        let nj = count(cj);
+                        if nj == 0 {
+                            continue;
+                        }
+                        let j = gas.off[cj] + (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+                        let (vi, vj) = (p.v[i], gas.v[j]);
+                        let mut sg = 0.0;
+                        for kk in 0..D {
+                            sg += s[kk] * (vi[kk] - vj[kk]);
+                        }
+                        if sg >= 0.0 {
+                            continue;
+                        }
+                        let cm = self.cell_at(yi - 0.5 * sk * s[1]).unwrap_or(c);
+                        let gmk = self.gmax0[c * ns + k];
+                        let num = chi0[cm * ns + k] * nj as f64;
+                        let den = chimax0[c * ns + k] * nmax0[c * ns + k];
+                        let lim = unit(rng.next_u64()) * den * gmk;
+                        if -sg > gmk {
+                            viol_0[c * ns + k] = viol_0[c * ns + k].max(-sg);
+                            if lim >= num * gmk {
+                                continue;
+                            }
+                        } else if lim >= num * (-sg) {
+                            continue;
+                        }
+                        let mut a = vi;
+                        let sp = &self.species[k];
+                        rates[c * rs + 4 + 3 * k] +=
+                            collide_test_particle(&mut a, &vj, sp.mass, 1.0, sp.alpha0, &s);
+                        p.v[i] = a;
+                        self.totals.impurity_collisions += 1;
+                        rates[c * rs + 3 + 3 * k] += 1.0;
+                    }
+                }
+            }
+            rates[c * rs + 1] += dissipated;
+            if case_i {
+                self.ema_n[c] += eps * (n_c as f64 - self.ema_n[c]);
+                self.ema_diss[c] += eps * (dissipated - self.ema_diss[c]);
+            }
+        }
+        for c in 0..cells {
+            if viol_g[c] > self.gmax[c] {
+                self.gmax[c] = viol_g[c];
+            }
+            for k in 0..ns {
+                if viol_0[c * ns + k] > self.gmax0[c * ns + k] {
+                    self.gmax0[c * ns + k] = viol_0[c * ns + k];
+                }
+            }
+        }
+        if sampling {
+            self.sampler.steps += 1;
+            for (a, b) in self.sampler.rates.iter_mut().zip(&rates) {
+                *a += b;
+            }
+            for c in 0..cells {
+                coll[c * 4 + 3] += chi[c];
+            }
+            if sample_now {
+                self.sampler.samples += 1;
+                for c in 0..cells {
+                    add_gas_moments(
+                        &gas.v[gas.off[c]..gas.off[c + 1]],
+                        &mut self.sampler.gas[c * gs..(c + 1) * gs],
+                    );
+                    for (k, p) in imp.iter().enumerate() {
+                        let o = (c * ns + k) * is;
+                        add_imp_moments(
+                            &p.v[p.off[c]..p.off[c + 1]],
+                            &mut self.sampler.imp[o..o + is],
+                        );
+                    }
+                }
+            }
+        }
+        self.coll = coll;
+    }
+
+    /// Start sampling (resets the block accumulators).
+    pub fn start_sampling(&mut self) {
+        self.sampling = true;
+        self.sampler.clear();
+        self.coll.fill(0.0);
+    }
+
+    /// Steps per sampling block (`sampling.block_time` dilute mean free times).
+    pub fn steps_per_block(&self) -> u64 {
+        ((self.cfg.sampling.block_time * self.dv.mean_free_time / self.dv.dt).round() as u64).max(1)
+    }
+
+    /// Close the current block: time averages per cell of the fields of
+    /// [`granseg_analysis::profile::field`] (with `pyy`, `pxy`, `qy` kinetic
+    /// plus collisional) and of [`field_enskog`]; resets the accumulators.
+    pub fn take_block(&mut self) -> BlockProfile {
+        let sc = FieldScale {
+            d: D,
+            cells: self.dv.cells,
+            dy: self.dv.dy,
+            weight: self.dv.weight,
+            dt: self.dv.dt,
+        };
+        let mut b = sums::to_block(&self.sampler, &sc, &self.masses);
+        let duration = self.sampler.steps as f64 * self.dv.dt;
+        let scale = if duration > 0.0 {
+            self.dv.weight / (self.dv.dy * duration)
+        } else {
+            0.0
+        };
+        let steps = self.sampler.steps.max(1) as f64;
+        let cells = self.dv.cells;
+        let col = |q: usize| {
+            (0..cells)
+                .map(|c| self.coll[c * 4 + q] * scale)
+                .collect::<Vec<f64>>()
+        };
+        let (pyy_c, pxy_c, qy_c) = (col(0), col(1), col(2));
+        let chi: Vec<f64> = (0..cells).map(|c| self.coll[c * 4 + 3] / steps).collect();
+        let add =
+            |f: &mut std::collections::BTreeMap<String, Vec<f64>>, name: &str, extra: &[f64]| {
+                if let Some(v) = f.get_mut(name) {
+                    for (a, b) in v.iter_mut().zip(extra) {
+                        *a += b;
+                    }
+                }
+            };
+        if let Some(p) = b.fields.get(field::PYY).cloned() {
+            b.fields.insert(field_enskog::PYY_KINETIC.into(), p);
+        }
+        add(&mut b.fields, field::PYY, &pyy_c);
+        add(&mut b.fields, field::PXY, &pxy_c);
+        add(&mut b.fields, field::QY, &qy_c);
+        b.fields.insert(field_enskog::PYY_COLLISIONAL.into(), pyy_c);
+        b.fields.insert(field_enskog::PXY_COLLISIONAL.into(), pxy_c);
+        b.fields.insert(field_enskog::QY_COLLISIONAL.into(), qy_c);
+        b.fields.insert(field_enskog::CHI.into(), chi);
+        self.sampler.clear();
+        self.coll.fill(0.0);
+        b
+    }
+
+    /// Advance one full block and return it (starts sampling if off).
+    pub fn sample_block(&mut self) -> BlockProfile {
+        if !self.sampling {
+            self.start_sampling();
+        }
+        let left = self.steps_per_block().saturating_sub(self.sampler.steps);
+        self.advance(left);
+        self.take_block()
+    }
+
+    /// Cell centres.
+    pub fn cell_centres(&self) -> Vec<f64> {
+        (0..self.dv.cells)
+            .map(|c| -0.5 * self.dv.h + (c as f64 + 0.5) * self.dv.dy)
+            .collect()
+    }
+
+    /// Advance `transient` dilute mean free times, then sample `blocks` blocks.
+    pub fn run_blocks(&mut self, transient: f64, blocks: usize) -> ProfileSeries {
+        let n = (transient * self.dv.mean_free_time / self.dv.dt).round() as u64;
+        self.advance(n);
+        let mut s = ProfileSeries {
+            y: self.cell_centres(),
+            h: self.dv.h,
+            blocks: Vec::new(),
+        };
+        self.start_sampling();
+        for _ in 0..blocks {
+            s.blocks.push(self.sample_block());
+        }
+        s
+    }
+}
+
+fn species_mass(sp: &[SpeciesKernel], k: usize) -> f64 {
+    sp[k].mass
+}
+
+/// Add `sign(y_i - y_j) x L_cell` to every cell overlapped by the segment
+/// between `yj` and `yi` (wrapped around `h` if periodic).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn add_segment(
+    coll: &mut [f64],
+    yj: f64,
+    yi: f64,
+    x: &[f64; 3],
+    dy: f64,
+    cells: usize,
+    h: f64,
+    half: f64,
+    periodic: bool,
+) {
+    let sign = if yi >= yj { 1.0 } else { -1.0 };
+    let (lo, hi) = if yi >= yj { (yj, yi) } else { (yi, yj) };
+    let mut add_piece = |lo: f64, hi: f64| {
+        let lo = lo.max(-half);
+        let hi = hi.min(half);
+        if hi <= lo {
+            return;
+        }
+        let c0 = (((lo + half) / dy) as usize).min(cells - 1);
+        let c1 = (((hi + half) / dy) as usize).min(cells - 1);
+        for c in c0..=c1 {
+            let a = -half + c as f64 * dy;
+            let l = (hi.min(a + dy) - lo.max(a)).max(0.0);
+            for q in 0..3 {
+                coll[c * 4 + q] += sign * x[q] * l;
+            }
+        }
+    };
+    add_piece(lo, hi);
+    if periodic {
+        if lo < -half {
+            add_piece(lo + h, hi + h);
+        }
+        if hi > half {
+            add_piece(lo - h, hi - h);
+        }
+    }
+}
