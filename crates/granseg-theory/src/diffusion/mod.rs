@@ -45,6 +45,7 @@
 
 pub mod enskog;
 mod moments;
+pub mod sonine_order;
 
 use crate::error::{Result, TheoryError};
 use crate::gas::cooling::{a2_white_noise, cooling_rate as gas_cooling_rate};
