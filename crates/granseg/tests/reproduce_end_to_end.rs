@@ -241,3 +241,83 @@ fn builtin_recipes_parse_and_expand() {
     let from_dir = granseg::recipes::load_dir(&dir).unwrap();
     assert_eq!(from_dir, all);
 }
+
+const DSMC_RECIPE: &str = r#"
+version = 1
+name = "mini_dsmc"
+title = "χ vs μ (short DSMC)"
+[x]
+quantity = "mu"
+label = "μ"
+scale = "log"
+[y]
+quantity = "chi"
+label = "χ"
+[[theory]]
+label = "χ_II (Grad)"
+quantity = "chi_II"
+params = { d = 3, alpha = 0.9, alpha0 = 0.9, omega = 1.0 }
+vary = { param = "mu", from = 0.5, to = 2.0, points = 5, spacing = "log" }
+[[simulation]]
+label = "DSMC"
+engine = "dsmc"
+measure = "chi"
+x = "mu"
+params = { d = 3, alpha = 0.9, case = "II" }
+compare = ["chi_II"]
+[simulation.base]
+system = { d = 3, particles = 3000, h = 12.0, temperature_ratio = 2.0, alpha = 0.9 }
+drive = { kind = "case_ii" }
+sampling = { blocks = 3, block_time = 5.0, transient_min = 10.0, transient_max = 20.0 }
+[simulation.species]
+template = { omega = 1.0, alpha0 = 0.9, particles = 500 }
+vary = { mu = [0.5, 2.0] }
+"#;
+
+/// A very short real DSMC run through `granseg dsmc run` (the binary under test): the
+/// report's numbers are those of the run's own `summary.json`.
+#[test]
+fn short_dsmc_recipe_end_to_end() {
+    let recipe = Recipe::parse(DSMC_RECIPE, "mini_dsmc.toml").unwrap();
+    let out = std::env::temp_dir().join(format!("granseg-reproduce-dsmc-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let opts = ReproduceOptions {
+        budget: Budget::Quick,
+        jobs: 1,
+        out: out.clone(),
+        cache: out.join("runs"),
+        theory_only: false,
+        quiet: true,
+        command: "test".into(),
+    };
+    let engines = granseg::recipes::engine::engines(env!("CARGO_BIN_EXE_granseg").into(), Some(1));
+    let rep = reproduce(std::slice::from_ref(&recipe), &engines, &opts).unwrap();
+    assert_eq!(rep.outcomes.len(), 1);
+    let o = rep.outcomes.values().next().unwrap();
+    assert!(o.summary.is_ok(), "{:?}", o.summary);
+    let (fd, files) = &rep.figures[0];
+    check_xml(&std::fs::read_to_string(&files.svg).unwrap());
+    check_png(
+        &std::fs::read(&files.png).unwrap(),
+        fd.figure.size.0,
+        fd.figure.size.1,
+    );
+    // The run's own summary, read from its directory.
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(o.dir.join("summary.json")).unwrap())
+            .unwrap();
+    let md = std::fs::read_to_string(&rep.report_md).unwrap();
+    assert_eq!(fd.table.len(), 2);
+    for (k, row) in fd.table.iter().enumerate() {
+        let chi = &summary["measured"]["impurities"][k]["chi"]["dsmc"];
+        let m = row.sim.as_ref().unwrap();
+        assert_eq!(m.value, chi["value"].as_f64().unwrap());
+        assert_eq!(m.error, chi["error"].as_f64().unwrap());
+        let cell = format!("{} ± {}", fmt_num(m.value), fmt_num(m.error));
+        assert!(md.contains(&cell), "report.md lacks {cell}");
+    }
+    let mut rdr = csv::Reader::from_path(&files.csv).unwrap();
+    let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(header, csv_columns(&recipe));
+    std::fs::remove_dir_all(&out).ok();
+}

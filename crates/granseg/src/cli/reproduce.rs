@@ -116,12 +116,15 @@ pub fn print_plan(
     Ok(())
 }
 
-/// The engines by name.
-pub fn engines() -> BTreeMap<String, Box<dyn crate::recipes::engine::Engine>> {
-    crate::recipes::engine::ENGINES
-        .iter()
-        .filter_map(|n| engine_for(n).map(|e| (n.to_string(), e)))
-        .collect()
+/// The engines by name: DSMC as child processes of this executable, one thread per run
+/// when `jobs` runs share the cores.
+pub fn engines(
+    jobs: usize,
+) -> anyhow::Result<BTreeMap<String, Box<dyn crate::recipes::engine::Engine>>> {
+    let exe = std::env::current_exe()?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = (cores / jobs.max(1)).max(1);
+    Ok(crate::recipes::engine::engines(exe, Some(threads)))
 }
 
 /// Run `granseg reproduce`.
@@ -146,7 +149,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         quiet: false,
         command: std::env::args().collect::<Vec<_>>().join(" "),
     };
-    let rep = driver::reproduce(&recipes, &engines(), &opts)?;
+    let rep = driver::reproduce(&recipes, &engines(args.jobs)?, &opts)?;
     for (fd, files) in &rep.figures {
         println!(
             "{}: {}, {}, {}",

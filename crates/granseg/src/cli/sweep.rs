@@ -50,7 +50,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         quiet: false,
         command: std::env::args().collect::<Vec<_>>().join(" "),
     };
-    let rep = driver::reproduce(&recipes, &super::reproduce::engines(), &opts)?;
+    let rep = driver::reproduce(&recipes, &super::reproduce::engines(args.jobs)?, &opts)?;
     for (fd, files) in &rep.figures {
         println!(
             "{}: {}, {}, {}",

@@ -98,10 +98,10 @@ pub fn measured_rate(cache: &Path) -> Option<(f64, usize)> {
     (n > 0).then(|| (cost / secs, n))
 }
 
-/// Assumed throughput in cost units (particles x mean free times) per second per job
-/// when no run has been timed yet: about 2e6 collisions per second per core, one
-/// collision per particle per two mean free times... i.e. ~4e6 particle-mean-free-times/s.
-pub const ASSUMED_RATE: f64 = 4.0e6;
+/// Assumed throughput in cost units (simulated particles x mean free times) per second per
+/// job when no run has been timed yet: measured for `granseg dsmc run` on one core of the
+/// development machine (2.4e6 for a Case II slab, 20000 gas + 8000 impurities).
+pub const ASSUMED_RATE: f64 = 2.4e6;
 
 /// Run the recipes: simulations (unless `theory_only`), theory, figures, report.
 pub fn reproduce(

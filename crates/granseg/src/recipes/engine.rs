@@ -92,7 +92,87 @@ impl Engine for Unwired {
     }
 }
 
-/// The engine of a name (`dsmc`, `md`).
+/// An engine run as a child process of the `granseg` binary: `granseg <engine> run
+/// <dir>/input.toml --out <dir> --force --quiet [--threads N]`, or `granseg <engine> run
+/// --resume <dir>` when the directory holds the checkpoint of an interrupted run. The
+/// child's stderr goes to `<dir>/engine.log`; the summary is the child's `summary.json`.
+/// A separate process per run keeps runs independent (memory, threads, Ctrl-C: the child
+/// writes its checkpoint and the next sweep resumes it).
+pub struct Subprocess {
+    /// `dsmc` or `md`.
+    pub engine: &'static str,
+    /// The `granseg` executable.
+    pub exe: std::path::PathBuf,
+    /// Worker threads per run (`None`: the engine's default, all cores).
+    pub threads: Option<usize>,
+}
+
+impl Engine for Subprocess {
+    fn name(&self) -> &str {
+        self.engine
+    }
+    fn run(&self, config: &toml::Table, dir: &Path) -> anyhow::Result<serde_json::Value> {
+        use anyhow::Context;
+        let mut cfg = config.clone();
+        cfg.entry("version").or_insert(toml::Value::Integer(1));
+        let input = dir.join("input.toml");
+        super::sweep::write_atomic(&input, toml::to_string(&cfg)?.as_bytes())?;
+        let log_path = dir.join("engine.log");
+        let log = std::fs::File::create(&log_path)
+            .with_context(|| format!("creating {}", log_path.display()))?;
+        let mut cmd = std::process::Command::new(&self.exe);
+        cmd.arg(self.engine).arg("run");
+        if dir.join("checkpoint.json").exists() && !dir.join("summary.json").exists() {
+            cmd.arg("--resume").arg(dir);
+        } else {
+            cmd.arg(&input).arg("--out").arg(dir).arg("--force");
+        }
+        cmd.arg("--quiet");
+        if let Some(t) = self.threads {
+            cmd.arg("--threads").arg(t.to_string());
+        }
+        cmd.stdout(std::process::Stdio::null()).stderr(log);
+        let status = cmd
+            .status()
+            .with_context(|| format!("starting {}", self.exe.display()))?;
+        if !status.success() {
+            let text = std::fs::read_to_string(&log_path).unwrap_or_default();
+            let tail: Vec<&str> = text.lines().rev().take(4).collect();
+            let tail: Vec<&str> = tail.into_iter().rev().collect();
+            anyhow::bail!(
+                "`granseg {} run` exited with {status}: {} (log: {})",
+                self.engine,
+                tail.join(" | "),
+                log_path.display()
+            );
+        }
+        let path = dir.join("summary.json");
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("reading {}", path.display()))?;
+        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
+    }
+}
+
+/// The engines by name for `granseg reproduce` / `granseg sweep`: DSMC as a child process
+/// of `exe` with `threads` threads per run; MD not wired yet ([`Unwired`]).
+pub fn engines(
+    exe: std::path::PathBuf,
+    threads: Option<usize>,
+) -> std::collections::BTreeMap<String, Box<dyn Engine>> {
+    let mut m: std::collections::BTreeMap<String, Box<dyn Engine>> = Default::default();
+    m.insert(
+        "dsmc".into(),
+        Box::new(Subprocess {
+            engine: "dsmc",
+            exe,
+            threads,
+        }),
+    );
+    m.insert("md".into(), Box::new(Unwired("md")));
+    m
+}
+
+/// The engine of a name (`dsmc`, `md`) for cost estimates and plans (runs nothing).
 pub fn engine_for(name: &str) -> Option<Box<dyn Engine>> {
     match name {
         "dsmc" => Some(Box::new(Unwired("dsmc"))),
@@ -133,27 +213,61 @@ fn as_measurement(v: &serde_json::Value) -> Option<Measurement> {
     }
 }
 
-/// Read `quantity` from a run summary: for impurity quantities (`species = Some(i)`) from
-/// the i-th entry of `impurities` (or `species`), else from the top level, looking inside
-/// `measured` too. A value is a number or `{ "value": v, "error": e }`.
+/// Where the `granseg dsmc run` summary keeps a gas quantity (`measured.<key>.dsmc`).
+fn gas_key(quantity: &str) -> &str {
+    match quantity {
+        "lambda_star" => "thermal_conductivity_lambda_star",
+        "a_star" => "shear_rate_a_star",
+        q => q,
+    }
+}
+
+/// A measurement at `v`: a number, `{value, error}`, or the simulation entry of a
+/// `{dsmc|md: {value, error}, theory: ...}` record.
+fn find_measurement(v: &serde_json::Value) -> Option<Measurement> {
+    as_measurement(v).or_else(|| {
+        ["dsmc", "md", "simulation"]
+            .iter()
+            .find_map(|k| v.get(*k).and_then(as_measurement))
+    })
+}
+
+/// Read `quantity` from a run summary. Impurity quantities (`species = Some(i)`) come from
+/// the i-th entry of `measured.impurities` (or a top-level `impurities`/`species` array),
+/// gas quantities from `measured` (`lambda_star` is `thermal_conductivity_lambda_star`,
+/// `a_star` is `shear_rate_a_star`) or the top level. A value is a number,
+/// `{ "value": v, "error": e }`, or such a record under `dsmc`/`md`.
 pub fn measurement(
     summary: &serde_json::Value,
     quantity: &str,
     species: Option<usize>,
 ) -> Option<Measurement> {
-    let scope: &serde_json::Value = match species {
-        Some(i) => ["impurities", "species", "impurity"]
-            .iter()
-            .find_map(|k| summary.get(*k).and_then(|a| a.get(i)))?,
-        None => summary,
-    };
-    let direct = scope.get(quantity).and_then(as_measurement);
-    direct.or_else(|| {
-        scope
-            .get("measured")
-            .and_then(|m| m.get(quantity))
-            .and_then(as_measurement)
-    })
+    let measured = summary.get("measured");
+    match species {
+        Some(i) => {
+            let scope = measured
+                .and_then(|m| m.get("impurities"))
+                .and_then(|a| a.get(i))
+                .or_else(|| {
+                    ["impurities", "species", "impurity"]
+                        .iter()
+                        .find_map(|k| summary.get(*k).and_then(|a| a.get(i)))
+                })?;
+            scope.get(quantity).and_then(find_measurement).or_else(|| {
+                scope
+                    .get("measured")
+                    .and_then(|m| m.get(quantity))
+                    .and_then(find_measurement)
+            })
+        }
+        None => {
+            let key = gas_key(quantity);
+            measured
+                .and_then(|m| m.get(key).or_else(|| m.get(quantity)))
+                .and_then(find_measurement)
+                .or_else(|| summary.get(quantity).and_then(find_measurement))
+        }
+    }
 }
 
 #[cfg(test)]
@@ -170,5 +284,14 @@ mod tests {
         assert_eq!(measurement(&s, "chi", Some(0)).unwrap().error, 0.02);
         assert_eq!(measurement(&s, "chi", Some(1)).unwrap().value, 0.8);
         assert!(measurement(&s, "chi", Some(2)).is_none());
+        // The layout of `granseg dsmc run`'s summary.json.
+        let s = serde_json::json!({ "measured": {
+            "impurities": [{ "Lambda": { "dsmc": { "value": 0.1, "error": 0.02 }, "theory": null },
+                             "chi": { "dsmc": { "value": 1.2, "error": 0.01 } } }],
+            "thermal_conductivity_lambda_star": { "dsmc": { "value": 0.8, "error": 0.03 }, "theory": 0.9 }
+        }});
+        assert_eq!(measurement(&s, "Lambda", Some(0)).unwrap().value, 0.1);
+        assert_eq!(measurement(&s, "chi", Some(0)).unwrap().error, 0.01);
+        assert_eq!(measurement(&s, "lambda_star", None).unwrap().value, 0.8);
     }
 }
