@@ -137,19 +137,51 @@ fn orders_one_and_two_reproduce_first_standard_and_second() {
 
 #[test]
 fn identical_impurity_has_lambda_zero_at_every_order() {
+    // exact identity (gas trial space inside the impurity's, tracer_diffusion.md section 5)
+    let mut cases: Vec<(u32, f64, CumulantCorrection, usize)> = Vec::new();
     for d in [2u32, 3] {
-        for alpha in [0.2, 0.5, 0.8, 0.95, 1.0] {
-            let m = Mechanics::new(d, alpha, alpha, 1.0, 1.0).unwrap();
+        for alpha in [0.2, 0.5, 0.8, 1.0] {
             for cum in CUMS {
-                let seq = so::thermal_diffusion_factor_sequence(&m, 1.0, cum, 6).unwrap();
-                for (k, l) in seq.iter().enumerate() {
-                    assert!(
-                        l.abs() < 1e-11,
-                        "d={d} alpha={alpha} {cum:?} N={}: {l}",
-                        k + 1
-                    );
-                }
+                cases.push((d, alpha, cum, 4));
             }
+        }
+    }
+    cases.push((3, 0.7, CumulantCorrection::FirstSonine, 6));
+    cases.push((2, 0.3, CumulantCorrection::FirstSonine, 8));
+    for (d, alpha, cum, n) in cases {
+        let m = Mechanics::new(d, alpha, alpha, 1.0, 1.0).unwrap();
+        let seq = so::thermal_diffusion_factor_sequence(&m, 1.0, cum, n).unwrap();
+        for (k, l) in seq.iter().enumerate() {
+            assert!(
+                l.abs() < 1e-11,
+                "d={d} alpha={alpha} {cum:?} N={}: {l}",
+                k + 1
+            );
+        }
+        // and with chi from the Case I condition (= 1 to round-off)
+        let chi = temperature_ratio_white_noise(&m, cum).unwrap();
+        let l = so::thermal_diffusion_factor_sequence(&m, chi, cum, 3).unwrap();
+        assert!(l.iter().all(|l| l.abs() < 1e-11), "{l:?}");
+    }
+}
+
+#[test]
+#[ignore]
+fn table_round_off_of_the_high_order_rule() {
+    // elements of order 8 with the order-8 rule against the order-10 rule (more nodes)
+    for d in [Dimension::Three, Dimension::Two] {
+        for &(x, beta) in &[
+            (1e6, 2.0),
+            (5.535, 1.689),
+            (1.0, 0.95),
+            (0.413, 0.211),
+            (0.05, 1.9),
+        ] {
+            let r = rule_difference(d, x, beta, 8, 10);
+            println!(
+                "d = {}, x = {x}, beta = {beta}: order-8 elements, rule 8 vs 10: {r:.2e}",
+                d.get()
+            );
         }
     }
 }

@@ -719,10 +719,13 @@ mod tests {
                 } else {
                     (1..p).step_by(2).map(|q| q as f64).product::<f64>()
                 };
-                assert!(
-                    (s - ex).abs() < 1e-12 * ex.max(1.0),
-                    "n={n} p={p}: {s} {ex}"
-                );
+                // round-off relative to the sum of the absolute terms
+                let abs: f64 = z
+                    .iter()
+                    .zip(&w)
+                    .map(|(z, w)| w * z.abs().powi(p as i32))
+                    .sum();
+                assert!((s - ex).abs() < 1e-13 * abs, "n={n} p={p}: {s} {ex}");
             }
         }
     }
