@@ -84,7 +84,7 @@ fn table_elastic_gas_conductivity() {
 #[test]
 #[ignore]
 fn table_paper_point() {
-    let nmax = 8;
+    let nmax = 10;
     for (name, case) in [("chi_I", 0), ("chi_II", 1)] {
         println!("d = 3, alpha = alpha0 = 0.9, omega = 1, {name}; Lambda(N), N = 1..{nmax}:");
         for mu in [0.125, 0.25, 0.5, 2.0, 4.0, 8.0] {
