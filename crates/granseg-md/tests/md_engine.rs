@@ -170,3 +170,33 @@ fn checkpoint_resume_is_bit_identical() {
     assert_eq!(a.counters(), b.counters());
     assert_eq!(a.series(), b.series());
 }
+
+/// Strongly inelastic dense cooling without the TC model collapses: the run
+/// must stop with a clear error (runaway of the event rate, or stalled time),
+/// never hang. With the TC model the same run proceeds and reports its TC
+/// fraction.
+#[test]
+fn inelastic_collapse_is_detected_and_tc_model_prevents_it() {
+    let mut setup = Setup::periodic(2, 1000, 0.4, 0.05, 2);
+    setup.numerics.t_c = 0.0;
+    setup.numerics.max_rate_factor = 20.0;
+    let mut s = System::<2>::new(&setup).unwrap();
+    let tau = s.mean_free_time();
+    let mut err = None;
+    for k in 1..=200 {
+        if let Err(e) = s.run_until(k as f64 * 10.0 * tau) {
+            err = Some(e);
+            break;
+        }
+    }
+    let e = err.expect("collapse expected without the TC model");
+    let msg = e.to_string();
+    assert!(matches!(e, MdError::Runaway { .. } | MdError::Stalled { .. }), "{msg}");
+    println!("without TC: {msg}");
+    setup.numerics.t_c = 1e-3;
+    let mut s = System::<2>::new(&setup).unwrap();
+    s.run_until(s.time() + 200.0 * tau).unwrap();
+    s.validate().unwrap();
+    println!("with TC: fraction {:.3e} of {} collisions", s.tc_fraction(), s.counters().collisions);
+    assert!(s.tc_fraction() > 0.0);
+}

@@ -304,3 +304,15 @@ fn long_hcs_temperature_ratio() {
     let (c, ce) = hcs_chi(6000, imp, 0.9, 20, 9, true);
     println!("identical impurity: chi = {c:.5} +- {ce:.5}");
 }
+
+#[test]
+fn independent_chi_matches_theory_crate() {
+    // granseg_theory::impurity::temperature_ratio_hcs (the tracer helper's code) against
+    // the independent calculation of this file
+    for (mu, omega, a0) in [(2.0, 1.0, 0.9), (0.5, 1.0, 0.9), (4.0, 2.0, 0.7)] {
+        let m = granseg_core::Mechanics::new(3, 0.9, a0, mu, omega).unwrap();
+        let th = granseg_theory::impurity::temperature_ratio_hcs(&m).unwrap();
+        let me = chi_hcs_maxwell(mu, omega, a0, 0.9);
+        assert!((th - me).abs() < 1e-8 * me, "mu = {mu}: theory {th} vs independent {me}");
+    }
+}
