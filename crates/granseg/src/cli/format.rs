@@ -127,6 +127,9 @@ fn parse_count(name: &str, item: &str, whole: &str) -> Result<usize, ParamError>
     })
 }
 
+/// Largest number of values of one parameter list, and of a Cartesian product of lists.
+pub const MAX_POINTS: usize = 1_000_000;
+
 /// Round to 12 significant digits, so that range points land on the decimal values a
 /// user expects (`0.125`, not `0.12500000000000003`).
 fn round12(x: f64) -> f64 {
@@ -158,6 +161,11 @@ fn parse_range(name: &str, item: &str, whole: &str) -> Result<Vec<f64>, ParamErr
     if n == 0 {
         return Err(ParamError(format!(
             "invalid --{name} range '{item}': empty range (n = 0 points); n must be >= 1"
+        )));
+    }
+    if n > MAX_POINTS {
+        return Err(ParamError(format!(
+            "invalid --{name} range '{item}': n = {n} points; at most {MAX_POINTS} are allowed"
         )));
     }
     if a > b {
@@ -520,6 +528,23 @@ impl Table {
     }
 }
 
+/// Check that the Cartesian product of lists of these lengths has at most [`MAX_POINTS`]
+/// points.
+pub fn check_product_size(lengths: &[usize]) -> Result<usize, ParamError> {
+    let mut n: usize = 1;
+    for &l in lengths {
+        n = n.saturating_mul(l);
+    }
+    if n > MAX_POINTS {
+        Err(ParamError(format!(
+            "too many parameter points: the lists give {n} combinations; at most {MAX_POINTS} \
+             are allowed"
+        )))
+    } else {
+        Ok(n)
+    }
+}
+
 /// The Cartesian product of lists, in row-major order (the last list varies fastest).
 pub fn cartesian<T: Clone>(lists: &[Vec<T>]) -> Vec<Vec<T>> {
     let mut out: Vec<Vec<T>> = vec![Vec::new()];
@@ -585,6 +610,11 @@ mod tests {
         assert!(e.contains("log"), "{e}");
         let e = parse_list("omega", "nan", Domain::Positive).unwrap_err().0;
         assert!(e.contains("omega = NaN"), "{e}");
+        let e = parse_list("mu", "1:2:100000000000", Domain::Positive)
+            .unwrap_err()
+            .0;
+        assert!(e.contains("at most"), "{e}");
+        assert!(check_product_size(&[1000, 1000, 2]).is_err());
         let e = parse_dims("4").unwrap_err().0;
         assert!(e.contains("dim = 4") && e.contains("2 (disks) or 3"), "{e}");
     }

@@ -1,6 +1,8 @@
 //! Parameter flags of `granseg theory` and the grids of parameter points they span.
 
-use crate::cli::format::{Domain, ParamError, Value, cartesian, parse_dims, parse_list};
+use crate::cli::format::{
+    Domain, ParamError, Value, cartesian, check_product_size, parse_dims, parse_list,
+};
 use granseg_core::Mechanics;
 
 /// Flags of the monocomponent gas: dimension and restitution.
@@ -73,6 +75,7 @@ impl GasFlags {
     pub fn points(&self) -> Result<Vec<GasPoint>, ParamError> {
         let dims = parse_dims(&self.dim)?;
         let alphas = parse_list("alpha", &self.alpha, Domain::Restitution)?;
+        check_product_size(&[dims.len(), alphas.len()])?;
         let mut out = Vec::new();
         for &d in &dims {
             let d = granseg_core::Dimension::new(d).map_err(|e| ParamError(e.to_string()))?;
@@ -128,6 +131,13 @@ impl ImpurityFlags {
             Some(s) => parse_list("mu", s, Domain::Positive)?,
             None => vec![1.0],
         };
+        check_product_size(&[
+            dims.len(),
+            alphas.len(),
+            alpha0s.len(),
+            omegas.len(),
+            mus.len(),
+        ])?;
         cartesian(&[dims, alphas, alpha0s, omegas, mus])
             .into_iter()
             .map(|p| {

@@ -9,7 +9,7 @@ use super::{
     CaseArg, ChiFlags, DiffusionFlags, GasCaseFlags, GasOnlyFlags, MarginalFlags, SonineArg,
     StateArg, StateFlags, Zeta0Flags,
 };
-use crate::cli::format::{Domain, Table, Value, parse_list};
+use crate::cli::format::{Domain, Table, Value, check_product_size, parse_list};
 use crate::input_error;
 use granseg_core::Mechanics;
 use granseg_theory::gas::cooling::{self, ReferenceState};
@@ -358,6 +358,7 @@ pub fn zeta0(a: &Zeta0Flags) -> anyhow::Result<Table> {
         1,
         &["chi", "a0", "zeta0_star", "zeta0_star_maxwell"],
     )?;
+    check_product_size(&[points.len(), chis.len()]).map_err(input_error)?;
     for m in &points {
         for &chi in &chis {
             let mut row = mechanics_values(m);
@@ -386,6 +387,7 @@ pub fn chi(a: &ChiFlags) -> anyhow::Result<Table> {
     cols.extend(srcs.iter().map(|&s| chi_column(s)));
     let (mut t, points) = mech_table("Temperature ratio chi = T0/T", &a.imp, 1, &cols)?;
     let phis = phi_list(&a.phi, &dims_of(&points)).map_err(input_error)?;
+    check_product_size(&[points.len(), phis.len()]).map_err(input_error)?;
     for m in &points {
         for &phi in &phis {
             let mut row = mechanics_values(m);
@@ -471,6 +473,8 @@ fn tracer_table(
     let colrefs: Vec<&str> = cols.iter().map(String::as_str).collect();
     let (mut t, points) = mech_table(title, &a.imp, 2, &colrefs)?;
     let phis = phi_list(&a.phi, &dims_of(&points)).map_err(input_error)?;
+    let n_chi = given.as_ref().map_or(3, Vec::len);
+    check_product_size(&[points.len(), phis.len(), n_chi]).map_err(input_error)?;
     if given.is_some() && phis.iter().any(|&p| p > 0.0) {
         return Err(input_error(
             "invalid --chi with --phi > 0: a given temperature ratio is supported for the \
@@ -544,6 +548,7 @@ pub fn marginal(a: &MarginalFlags) -> anyhow::Result<Table> {
     };
     let lv = levels(a.sonine);
     let phis = phi_list(&a.phi, &dims_of(&bases)).map_err(input_error)?;
+    check_product_size(&[bases.len(), phis.len(), omegas.len(), 3]).map_err(input_error)?;
     let cols = [
         "d", "alpha", "alpha0", "phi", "case", "sonine", "omega", "root", "mu",
     ];
