@@ -227,3 +227,58 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    /// Every root of the marginal curve is a zero of Lambda (checked by evaluating Lambda
+    /// there and on both sides), at all three Sonine levels, Case I and Case II chi.
+    #[test]
+    fn marginal_roots_are_zeros_of_lambda(
+        d in prop_oneof![Just(Dimension::Two), Just(Dimension::Three)],
+        alpha in 0.2f64..=1.0,
+        alpha0 in 0.2f64..=1.0,
+        ln_omega in (1.0f64 / 5.0).ln()..=5f64.ln(),
+        case_ii in any::<bool>(),
+    ) {
+        let omega = ln_omega.exp();
+        let chi = move |m: &Mechanics| {
+            if case_ii {
+                shear::temperature_ratio(m)
+            } else {
+                impurity::temperature_ratio_white_noise(m, CumulantCorrection::FirstSonine)
+            }
+        };
+        for sonine in SonineApproximation::ALL {
+            let opts = TracerOptions::new(sonine);
+            let curve = match diffusion::marginal_curve(d, alpha, alpha0, &[omega], opts, &chi) {
+                Ok(c) => c,
+                Err(e) => {
+                    // a documented failure (a chi or Lambda that cannot be evaluated)
+                    let msg = e.to_string();
+                    prop_assert!(
+                        msg.contains("chi") || msg.contains("tracer") || msg.contains("mu"),
+                        "undocumented error {msg}"
+                    );
+                    continue;
+                }
+            };
+            for &mu in &curve[0].mu {
+                let lam = |mu: f64| {
+                    let m = Mechanics::new(d.get(), alpha, alpha0, mu, omega).unwrap();
+                    diffusion::thermal_diffusion_factor(&m, chi(&m).unwrap(), opts).unwrap()
+                };
+                let (l0, lp, lm) = (lam(mu), lam(mu * (1.0 + 1e-6)), lam(mu * (1.0 - 1e-6)));
+                prop_assert!(
+                    l0.abs() <= (lp - lm).abs() + 1e-12,
+                    "mu = {mu} is no root: Lambda = {l0:e} ({lp:e}, {lm:e}), {sonine:?}, \
+                     omega = {omega}, case II = {case_ii}"
+                );
+            }
+        }
+    }
+}
