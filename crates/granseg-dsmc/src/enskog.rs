@@ -617,8 +617,6 @@ impl<const D: usize> EnskogSlab<D> {
         let case_i = self.cfg.drive.kind == DriveKind::CaseI;
         let sample_now = self.step.is_multiple_of(self.cfg.sampling.sample_every);
         let rs = rate_stride(ns);
-        let gs = gas_stride(D);
-        let is = imp_stride(D);
         let mut rates = vec![0.0; cells * rs];
         let mut viol_g = vec![0.0f64; cells];
         let mut viol_0 = vec![0.0f64; cells * ns];
@@ -626,6 +624,12 @@ impl<const D: usize> EnskogSlab<D> {
         let periodic = self.opts.periodic;
         let mut coll = std::mem::take(&mut self.coll);
         let sampling = self.sampling;
+        // Moments are sampled at both ends of the free flight (before the
+        // kicks and collisions, and after them), the trapezoidal rule for the
+        // time average over the flight (a one-ended sample biases fluxes by O(dt)).
+        if sampling && sample_now {
+            self.add_moments(gas, imp);
+        }
         for c in 0..cells {
             let mut rng = stream(self.seed, self.step, c as u64, PURPOSE_CELL);
             let (g0, g1) = (gas.off[c], gas.off[c + 1]);
@@ -823,23 +827,30 @@ impl<const D: usize> EnskogSlab<D> {
                 coll[c * 4 + 3] += chi[c];
             }
             if sample_now {
-                self.sampler.samples += 1;
-                for c in 0..cells {
-                    add_gas_moments(
-                        &gas.v[gas.off[c]..gas.off[c + 1]],
-                        &mut self.sampler.gas[c * gs..(c + 1) * gs],
-                    );
-                    for (k, p) in imp.iter().enumerate() {
-                        let o = (c * ns + k) * is;
-                        add_imp_moments(
-                            &p.v[p.off[c]..p.off[c + 1]],
-                            &mut self.sampler.imp[o..o + is],
-                        );
-                    }
-                }
+                self.add_moments(gas, imp);
             }
         }
         self.coll = coll;
+    }
+
+    fn add_moments(&mut self, gas: &Set<D>, imp: &[Set<D>]) {
+        let ns = self.species.len();
+        let gs = gas_stride(D);
+        let is = imp_stride(D);
+        self.sampler.samples += 1;
+        for c in 0..self.dv.cells {
+            add_gas_moments(
+                &gas.v[gas.off[c]..gas.off[c + 1]],
+                &mut self.sampler.gas[c * gs..(c + 1) * gs],
+            );
+            for (k, p) in imp.iter().enumerate() {
+                let o = (c * ns + k) * is;
+                add_imp_moments(
+                    &p.v[p.off[c]..p.off[c + 1]],
+                    &mut self.sampler.imp[o..o + is],
+                );
+            }
+        }
     }
 
     /// Start sampling (resets the block accumulators).
@@ -985,3 +996,60 @@ fn add_segment(
         }
     }
 }
+
+/// The Enskog version of the issue-3 benchmark ([`crate::bench::fourier_config`]):
+/// elastic Fourier flow, d = 3, `T+/T- = 2`, 200 cells, `dt = 0.07` dilute
+/// mean free times, at volume fraction `phi` with `h = 30` dilute mean free
+/// paths (`h_sigma = 30 lambda(n)`).
+pub fn bench_config(particles: u64, phi: f64) -> DsmcConfig {
+    let mut c = crate::bench::fourier_config(particles);
+    let n = density_for_volume_fraction(3, phi);
+    c.system.h = None;
+    c.system.h_sigma = Some(30.0 * units::mean_free_path(3, n));
+    c.system.density = Some(n);
+    c
+}
+
+/// Run the Enskog benchmark (one thread: the Enskog step is sequential):
+/// `warmup` steps untimed, then `steps` timed. Fields as in
+/// [`crate::bench::BenchResult`] (`threads = 1`).
+pub fn bench_run(
+    particles: u64,
+    phi: f64,
+    warmup: u64,
+    steps: u64,
+    seed: u64,
+) -> Result<crate::bench::BenchResult> {
+    let cfg = bench_config(particles, phi);
+    let mut sim = EnskogSlab::<3>::new(&cfg, EnskogOptions::default(), seed)?;
+    sim.advance(warmup);
+    let t0 = sim.totals();
+    let c0 = crate::bench::cpu_seconds();
+    let start = std::time::Instant::now();
+    sim.advance(steps);
+    let seconds = start.elapsed().as_secs_f64();
+    let cpu = (crate::bench::cpu_seconds() - c0).max(1e-9);
+    let t1 = sim.totals();
+    let coll = (t1.collisions - t0.collisions) as f64;
+    let cand = (t1.candidates - t0.candidates) as f64;
+    let moves = (steps * particles) as f64;
+    let bytes = (sim.gas.y.capacity() + sim.gas.y2.capacity()) * 8
+        + (sim.gas.v.capacity() + sim.gas.v2.capacity()) * 8 * D_BENCH
+        + sim.gas.cell.capacity() * 4;
+    Ok(crate::bench::BenchResult {
+        particles,
+        threads: 1,
+        steps,
+        seconds,
+        collisions_per_s: coll / seconds,
+        moves_per_s: moves / seconds,
+        collisions_per_s_per_core: coll / seconds,
+        cpu_seconds: cpu,
+        collisions_per_cpu_s: coll / cpu,
+        moves_per_cpu_s: moves / cpu,
+        acceptance: coll / cand.max(1.0),
+        bytes_per_particle: bytes as f64 / particles as f64,
+    })
+}
+
+const D_BENCH: usize = 3;
