@@ -49,6 +49,15 @@ fn main() {
             );
         }
     }
+    // Enskog case (issue 4): same problem at phi = 0.1 (h = 30 dilute mean free paths), one thread
+    for phi in [1e-4, 0.1] {
+        if let Ok(e) = granseg_dsmc::enskog::bench_run(200_000, phi, 50, 200, 1) {
+            println!(
+                "Enskog phi = {phi}: N = 200000  threads = 1  collisions per CPU-s {:.3e}  moves per CPU-s {:.3e}  acceptance {:.3}",
+                e.collisions_per_cpu_s, e.moves_per_cpu_s, e.acceptance
+            );
+        }
+    }
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!("load average after: {}", load.trim());
 }

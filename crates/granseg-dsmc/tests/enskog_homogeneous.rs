@@ -108,3 +108,41 @@ fn enskog_collision_frequency_and_pressure_long() {
         check(phi, 40000, 40, seed);
     }
 }
+
+/// Disks (d = 2, Henderson): `nu = g(phi) 2 sqrt(pi) n sigma sqrt(T/m)` and
+/// `p/(nT) = 1 + 2 phi g(phi)` at phi = 0.2.
+#[test]
+fn enskog_disks_collision_frequency_and_pressure() {
+    let phi = 0.2;
+    let dim = Dimension::Two;
+    let g = contact_value(dim, phi).unwrap();
+    let z = compressibility_factor(dim, 1.0, phi).unwrap();
+    let mut c = homogeneous_config(phi, 6000, 40.0, 40, 1.0);
+    c.system.d = 2;
+    c.system.density = Some(density_for_volume_fraction(2, phi));
+    let mut e = EnskogSlab::<2>::new(&c, EnskogOptions { periodic: true }, 9).unwrap();
+    let s = e.run_blocks(2.0, 12);
+    let xs: Vec<[f64; 2]> = s
+        .blocks
+        .iter()
+        .map(|b| {
+            let (nv, tv) = (&b.fields[field::N], &b.fields[field::T]);
+            let m = nv.len() as f64;
+            let n = nv.iter().sum::<f64>() / m;
+            let nt = nv.iter().zip(tv).map(|(a, t)| a * t).sum::<f64>() / m;
+            let rate = b.fields[field::COLLISION_RATE].iter().sum::<f64>() / m;
+            let nu_b = 2.0 * std::f64::consts::PI.sqrt() * n * (nt / n).sqrt();
+            let p = b.fields[field::PYY].iter().sum::<f64>() / m;
+            [2.0 * rate / n / nu_b, p / nt]
+        })
+        .collect();
+    let m = xs.len() as f64;
+    for (q, want) in [(0, g), (1, z)] {
+        let mean = xs.iter().map(|x| x[q]).sum::<f64>() / m;
+        let err = (xs.iter().map(|x| (x[q] - mean).powi(2)).sum::<f64>() / (m - 1.0) / m).sqrt();
+        println!(
+            "disks phi = {phi}: quantity {q}: {mean:.4} +- {err:.4}, Enskog-Henderson {want:.4}"
+        );
+        assert!((mean - want).abs() < 4.0 * err + 0.005 * want);
+    }
+}
