@@ -693,8 +693,22 @@ impl<const D: usize> Engine<D> {
     }
 
     /// Start sampling: freeze the Case II wall speeds and reset the block accumulators.
+    /// Case II: the frozen speed is the mean of the last five feedback values
+    /// (the feedback itself fluctuates by about a percent from interval to interval).
     pub fn start_sampling(&mut self) {
         self.sampling = true;
+        if !self.frozen {
+            let m = self.history.len().min(5);
+            if m > 0 {
+                let u = self.history[self.history.len() - m..]
+                    .iter()
+                    .map(|r| r.wall_speed)
+                    .sum::<f64>()
+                    / m as f64;
+                self.walls[1].velocity = u;
+                self.walls[0].velocity = -u;
+            }
+        }
         self.frozen = true;
         self.sampler.clear();
     }
