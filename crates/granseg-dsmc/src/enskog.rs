@@ -680,9 +680,13 @@ impl<const D: usize> EnskogSlab<D> {
                     Err(_) => mean.round() as u64,
                 };
                 for _ in 0..ncand {
-                    let mut u = unit(rng.next_u64()) * total;
                     let mut kind = usize::MAX;
-                    if u >= rate_g {
+                    let mut u = if ns > 0 {
+                        unit(rng.next_u64()) * total
+                    } else {
+                        0.0
+                    };
+                    if u >= rate_g && ns > 0 {
                         u -= rate_g;
                         kind = ns - 1;
                         for (k, r) in rk.iter().enumerate() {
@@ -1053,3 +1057,68 @@ pub fn bench_run(
 }
 
 const D_BENCH: usize = 3;
+
+/// An Enskog run of either dimension (the config's `system.d` chooses), for
+/// drivers that do not want the const generic.
+#[derive(Debug, Clone)]
+pub enum EnskogRun {
+    /// Hard disks.
+    Disks(EnskogSlab<2>),
+    /// Hard spheres.
+    Spheres(EnskogSlab<3>),
+}
+
+macro_rules! both_enskog {
+    ($self:ident, $e:ident => $body:expr) => {
+        match $self {
+            EnskogRun::Disks($e) => $body,
+            EnskogRun::Spheres($e) => $body,
+        }
+    };
+}
+
+impl EnskogRun {
+    /// A new run (validated by [`validate`]).
+    pub fn new(cfg: &DsmcConfig, opts: EnskogOptions, seed: u64) -> Result<Self> {
+        match cfg.system.d {
+            2 => Ok(EnskogRun::Disks(EnskogSlab::new(cfg, opts, seed)?)),
+            _ => Ok(EnskogRun::Spheres(EnskogSlab::new(cfg, opts, seed)?)),
+        }
+    }
+    /// Mean volume fraction.
+    pub fn volume_fraction(&self) -> f64 {
+        both_enskog!(self, e => e.volume_fraction())
+    }
+    /// Derived quantities.
+    pub fn derived(&self) -> &Derived {
+        both_enskog!(self, e => e.derived())
+    }
+    /// Counters.
+    pub fn totals(&self) -> EnskogTotals {
+        both_enskog!(self, e => e.totals())
+    }
+    /// Simulated time.
+    pub fn time(&self) -> f64 {
+        both_enskog!(self, e => e.time())
+    }
+    /// `n` steps.
+    pub fn advance(&mut self, n: u64) {
+        both_enskog!(self, e => e.advance(n))
+    }
+    /// Start sampling.
+    pub fn start_sampling(&mut self) {
+        both_enskog!(self, e => e.start_sampling())
+    }
+    /// Close the current block.
+    pub fn take_block(&mut self) -> BlockProfile {
+        both_enskog!(self, e => e.take_block())
+    }
+    /// Run one full block and return it.
+    pub fn sample_block(&mut self) -> BlockProfile {
+        both_enskog!(self, e => e.sample_block())
+    }
+    /// Advance `transient` dilute mean free times, then sample `blocks` blocks.
+    pub fn run_blocks(&mut self, transient: f64, blocks: usize) -> ProfileSeries {
+        both_enskog!(self, e => e.run_blocks(transient, blocks))
+    }
+}
