@@ -123,7 +123,16 @@ pub fn sign_changes(
     for i in 1..=n {
         let x1 = x(i);
         let f1 = f(x1);
-        if f0.is_finite() && f1.is_finite() && (f0 == 0.0 || f0.signum() != f1.signum()) {
+        // An exact zero at a node is reported once: by the interval that starts at it
+        // (or, at the last node, by the interval that ends at it).
+        let change = if f0 == 0.0 {
+            true
+        } else if f1 == 0.0 {
+            i == n
+        } else {
+            f0.signum() != f1.signum()
+        };
+        if f0.is_finite() && f1.is_finite() && change {
             out.push((x0, x1));
         }
         x0 = x1;
@@ -184,6 +193,20 @@ mod tests {
         assert!((r - 2f64.cbrt()).abs() < 1e-12);
         let e = brent("x^2+1", |x| x * x + 1.0, -1.0, 1.0, 1e-12).unwrap_err();
         assert!(e.to_string().contains("x^2+1"));
+    }
+
+    #[test]
+    fn sign_changes_report_a_root_on_a_node_once() {
+        // root exactly on the node x = 1 of the geometric grid 1/4, 1/2, 1, 2, 4
+        let b = sign_changes(|x| x - 1.0, 0.25, 4.0, 4, true);
+        assert_eq!(b.len(), 1, "{b:?}");
+        assert_eq!(b[0].0, 1.0);
+        // root on the last node
+        let b = sign_changes(|x| x - 4.0, 0.25, 4.0, 4, true);
+        assert_eq!(b.len(), 1, "{b:?}");
+        // two ordinary sign changes
+        let b = sign_changes(|x| (x - 0.3) * (x - 3.0), 0.25, 4.0, 4, true);
+        assert_eq!(b.len(), 2, "{b:?}");
     }
 
     #[test]
