@@ -1014,9 +1014,14 @@ impl<const D: usize> System<D> {
             } else {
                 f64::INFINITY
             };
-            // run_until handles global events before `t` and stops exactly at `t`
-            if t_kick.min(t_snap) <= t {
-                self.run_until(t_kick.min(t_snap))?;
+            let t_glob = t_kick.min(t_snap);
+            if t_glob <= t {
+                self.now = self.now.max(t_glob);
+                if t_kick <= t_snap {
+                    self.kick();
+                } else {
+                    self.snapshot();
+                }
                 continue;
             }
             self.now = t;

@@ -191,12 +191,33 @@ fn inelastic_collapse_is_detected_and_tc_model_prevents_it() {
     }
     let e = err.expect("collapse expected without the TC model");
     let msg = e.to_string();
-    assert!(matches!(e, MdError::Runaway { .. } | MdError::Stalled { .. }), "{msg}");
+    assert!(
+        matches!(e, MdError::Runaway { .. } | MdError::Stalled { .. }),
+        "{msg}"
+    );
     println!("without TC: {msg}");
     setup.numerics.t_c = 1e-3;
     let mut s = System::<2>::new(&setup).unwrap();
     s.run_until(s.time() + 200.0 * tau).unwrap();
     s.validate().unwrap();
-    println!("with TC: fraction {:.3e} of {} collisions", s.tc_fraction(), s.counters().collisions);
+    println!(
+        "with TC: fraction {:.3e} of {} collisions",
+        s.tc_fraction(),
+        s.counters().collisions
+    );
     assert!(s.tc_fraction() > 0.0);
+}
+
+#[test]
+fn run_events_handles_thermostat_kicks() {
+    let mut setup = Setup::periodic(3, 500, 0.1, 0.9, 4);
+    setup.drive = Drive {
+        kind: DriveKind::WhiteNoise,
+        rule: Xi2Rule::LocalBalance,
+        ..Drive::default()
+    };
+    let mut s = System::<3>::new(&setup).unwrap();
+    s.run_events(50_000).unwrap();
+    s.validate().unwrap();
+    assert!(s.counters().kicks > 10, "{:?}", s.counters());
 }

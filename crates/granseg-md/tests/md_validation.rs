@@ -313,6 +313,9 @@ fn independent_chi_matches_theory_crate() {
         let m = granseg_core::Mechanics::new(3, 0.9, a0, mu, omega).unwrap();
         let th = granseg_theory::impurity::temperature_ratio_hcs(&m).unwrap();
         let me = chi_hcs_maxwell(mu, omega, a0, 0.9);
-        assert!((th - me).abs() < 1e-8 * me, "mu = {mu}: theory {th} vs independent {me}");
+        assert!(
+            (th - me).abs() < 1e-8 * me,
+            "mu = {mu}: theory {th} vs independent {me}"
+        );
     }
 }
