@@ -154,7 +154,9 @@ impl Engine for Subprocess {
 }
 
 /// The engines by name for `granseg reproduce` / `granseg sweep`: DSMC as a child process
-/// of `exe` with `threads` threads per run; MD not wired yet ([`Unwired`]).
+/// of `exe` with `threads` threads per run; MD not wired yet ([`Unwired`]: `granseg md run`
+/// exists, but its config tables and summary layout differ from DSMC's and the recipes'
+/// MD series are not translated yet).
 pub fn engines(
     exe: std::path::PathBuf,
     threads: Option<usize>,

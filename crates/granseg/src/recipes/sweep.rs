@@ -181,6 +181,8 @@ pub fn run_all(
             queue.push_back((*spec, dir, cost));
         }
     }
+    // Longest runs first: better balance of the workers near the end of the sweep.
+    queue.make_contiguous().sort_by(|a, b| b.2.total_cmp(&a.2));
     let n_cached = outcomes.len();
     if queue.is_empty() {
         if !opts.quiet && n_cached > 0 {
@@ -236,7 +238,13 @@ pub fn run_all(
                     if let Ok(mut p) = progress.lock() {
                         p.running -= 1;
                         p.done += 1;
-                        p.cost_done += cost;
+                        // The ETA is weighted by the cost of the runs that finished; a failed
+                        // run leaves the total (it was not really run).
+                        if summary.is_ok() {
+                            p.cost_done += cost;
+                        } else {
+                            p.cost_total -= cost;
+                        }
                         let what = match &summary {
                             Ok(_) => format!(
                                 "run {} ({}) finished in {}",

@@ -206,10 +206,12 @@ fn unavailable(quantity: &str) -> TheoryValueError {
 ///
 /// Sources: [`granseg_theory::prediction::predict`] for everything it provides; Grad's
 /// `chi_II` ([`granseg_theory::shear::impurity::temperature_ratio`]) and Case II `lambda*`
-/// ([`granseg_theory::shear::couette::thermal_conductivity`]) directly while the aggregator
-/// does not fill them yet; the marginal curve by Brent's method
-/// ([`granseg_core::numerics::brent`]) in `ln mu` on `Lambda(mu) = 0` at fixed `omega`,
-/// bracketed by a scan of `mu` over `[1/64, 64]`.
+/// ([`granseg_theory::shear::couette::thermal_conductivity`]) directly if the aggregator
+/// does not fill them; the Case I marginal curve from
+/// [`granseg_theory::diffusion::enskog::marginal_mass_ratio`] (Boltzmann at `phi = 0`,
+/// Enskog at `phi > 0`; the root closest to `mu = 1`); the Case II marginal curve by
+/// Brent's method ([`granseg_core::numerics::brent`]) in `ln mu` on `Lambda(mu) = 0` (with
+/// `chi_II`) at fixed `omega`, bracketed by a scan of `mu` over `[1/64, 64]`.
 pub fn value_at(quantity: &str, pt: &Point) -> Result<f64, TheoryValueError> {
     use granseg_theory::prediction::{Case, predict};
     let mech = granseg_core::Mechanics::new(pt.d.get(), pt.alpha, pt.alpha0, pt.mu, pt.omega)
@@ -280,7 +282,28 @@ pub fn value_at(quantity: &str, pt: &Point) -> Result<f64, TheoryValueError> {
         }
         "marginal_mu_first" | "marginal_mu_modified" | "marginal_mu_second" => {
             let level = &quantity["marginal_mu_".len()..];
-            marginal_mu(quantity, pt, level)
+            if pt.case_ii {
+                marginal_mu(quantity, pt, level)
+            } else {
+                use granseg_theory::diffusion::SonineApproximation as S;
+                use granseg_theory::diffusion::enskog::{MarginalSearch, marginal_mass_ratio};
+                let sonine = match level {
+                    "first" => S::FirstStandard,
+                    "modified" => S::FirstModified,
+                    _ => S::Second,
+                };
+                marginal_mass_ratio(
+                    pt.d,
+                    pt.alpha,
+                    pt.alpha0,
+                    pt.omega,
+                    pt.phi,
+                    sonine,
+                    granseg_theory::gas::transport::CumulantCorrection::FirstSonine,
+                    MarginalSearch::default(),
+                )
+                .map_err(|e| failed(quantity, e))
+            }
         }
         _ => Err(TheoryValueError::BadParam {
             quantity: quantity.to_string(),
@@ -295,6 +318,7 @@ pub fn value_at(quantity: &str, pt: &Point) -> Result<f64, TheoryValueError> {
 /// `level`): a scan of `ln mu` over `[1/64, 64]` (48 steps) for sign changes, then Brent.
 /// The trivial root `mu = 1` at `omega = 1, alpha0 = alpha` is a genuine point of the curve.
 /// More than one sign change: the one closest to `mu = omega^d` (equal mass density) is taken.
+/// Used for Case II only (Case I uses the theory crate's own search).
 fn marginal_mu(quantity: &str, pt: &Point, level: &str) -> Result<f64, TheoryValueError> {
     let lambda_at = |ln_mu: f64| -> Result<f64, TheoryValueError> {
         let mut q = *pt;
