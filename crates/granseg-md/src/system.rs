@@ -708,11 +708,19 @@ impl<const D: usize> System<D> {
         q.t = now;
     }
 
-    /// Recompute all predictions and the heap.
+    /// Recompute all predictions and the heap. Every pair is computed once
+    /// (partners with a higher index), and the result offered to both members.
     fn rebuild_events(&mut self) {
         self.advance_all();
-        for i in 0..self.p.len() {
-            self.predict(i);
+        let n = self.p.len();
+        for pr in self.pred.iter_mut() {
+            pr.pair_t = f64::INFINITY;
+            pr.partner = NONE;
+        }
+        for i in 0..n {
+            self.scan_half(i);
+            let (bt, _) = self.boundary(i);
+            self.pred[i].bnd_t = bt;
         }
         let keys: Vec<f64> = self.pred.iter().map(|p| p.key()).collect();
         self.heap = EventHeap::build(&keys);
@@ -778,6 +786,73 @@ impl<const D: usize> System<D> {
             }
         }
         (self.now + best, partner)
+    }
+
+    /// Rebuild helper: all particles at the current time; pairs `(i, j > i)`
+    /// update the predictions of both `i` and `j`.
+    fn scan_half(&mut self, i: usize) {
+        let pi = self.p[i];
+        let si = self.species[i] as usize * self.nspec;
+        let cc = self.grid.coords(pi.cell as usize);
+        for oi in 0..self.offsets.len() {
+            let o = self.offsets[oi];
+            let mut cell = 0usize;
+            let mut shift = [0.0; D];
+            let mut skip = false;
+            for a in 0..D {
+                let mut k = cc[a] as i64 + o[a] as i64;
+                let nc = self.grid.nc[a] as i64;
+                if k < 0 {
+                    if !self.grid.periodic[a] {
+                        skip = true;
+                        break;
+                    }
+                    k += nc;
+                    shift[a] = -self.grid.len[a];
+                } else if k >= nc {
+                    if !self.grid.periodic[a] {
+                        skip = true;
+                        break;
+                    }
+                    k -= nc;
+                    shift[a] = self.grid.len[a];
+                }
+                cell += k as usize * self.grid.stride[a];
+            }
+            if skip {
+                continue;
+            }
+            let mut j = self.head[cell];
+            while j != NONE {
+                let ju = j as usize;
+                j = self.next[ju];
+                if ju <= i {
+                    continue;
+                }
+                let sj = self.species[ju] as usize;
+                if !self.interacts[si + sj] {
+                    continue;
+                }
+                let pj = &self.p[ju];
+                let mut dr = [0.0; D];
+                let mut g = [0.0; D];
+                for a in 0..D {
+                    dr[a] = pi.r[a] - (pj.r[a] + shift[a]);
+                    g[a] = pi.v[a] - pj.v[a];
+                }
+                let t = self.now + pair_time(&dr, &g, self.sigma2[si + sj]);
+                if t < self.pred[i].pair_t {
+                    self.pred[i].pair_t = t;
+                    self.pred[i].partner = ju as u32;
+                    self.pred[i].partner_count = pj.count;
+                }
+                if t < self.pred[ju].pair_t {
+                    self.pred[ju].pair_t = t;
+                    self.pred[ju].partner = i as u32;
+                    self.pred[ju].partner_count = pi.count;
+                }
+            }
+        }
     }
 
     /// Earliest boundary event (cell face or wall) of `i` at the current time.
