@@ -32,6 +32,7 @@ pub mod config;
 pub mod engine;
 pub mod enskog;
 pub mod error;
+pub mod marginal;
 mod particles;
 pub mod sums;
 pub mod units;

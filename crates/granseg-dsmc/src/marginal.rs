@@ -1,0 +1,388 @@
+//! The marginal mass ratio of segregation (`Lambda = 0`, the BNE/RBNE
+//! boundary of the paper's Fig. 4) measured by Enskog DSMC; derivation and
+//! error logic in `docs/derivations/dsmc_marginal.md`.
+//!
+//! One Case I slab run ([`crate::enskog::EnskogRun`], thermal walls at `T- = 1`
+//! and `T+`, measured dissipation) carries several impurity species at once
+//! (tracer limit: the species never meet, the gas never feels them, so every
+//! species sees the same gas and the runs share its noise). For each species the
+//! thermal diffusion factor
+//! `Lambda = -d ln(n0/n)/d ln T` is the weighted bulk fit of
+//! [`granseg_analysis::measure::thermal_diffusion_factor`] (jackknife error over
+//! the sampling blocks). A species is *resolved* when `|Lambda| > z sigma`
+//! (`z = 2` by default) and *unresolved* otherwise. The marginal `mu` lies
+//! between two consecutive resolved species of opposite sign
+//! ([`bracket_sign_changes`]); [`search_marginal`] then places a second run's
+//! species inside that interval and brackets again on the union of the points.
+//! Reduced units `m = sigma = 1`, `T- = 1`.
+
+use crate::config::{DriveKind, ImpuritySpecies, WallKind, XiSource};
+use crate::enskog::{EnskogOptions, EnskogRun, density_for_volume_fraction};
+use crate::error::DsmcError;
+use crate::{DsmcConfig, units};
+use granseg_analysis::AnalysisError;
+use granseg_analysis::fit::fit_line;
+use granseg_analysis::measure::{temperature_ratio, thermal_diffusion_factor};
+use granseg_analysis::profile::ProfileSeries;
+use granseg_analysis::stats::Estimate;
+use granseg_analysis::window::{BulkWindow, BulkWindowSpec};
+use granseg_core::Dimension;
+use serde::{Deserialize, Serialize};
+
+/// Errors of the marginal-mass-ratio measurement.
+#[derive(Debug, thiserror::Error)]
+pub enum MarginalError {
+    /// The DSMC configuration is invalid.
+    #[error(transparent)]
+    Dsmc(#[from] DsmcError),
+    /// The profile analysis failed (too few blocks or cells, empty cells).
+    #[error(transparent)]
+    Analysis(#[from] AnalysisError),
+    /// A parameter of the search is out of range.
+    #[error("invalid {key} = {value}: must be {allowed}")]
+    Invalid {
+        /// The parameter.
+        key: String,
+        /// The value received.
+        value: String,
+        /// What is allowed.
+        allowed: String,
+    },
+}
+
+fn invalid(key: &str, value: impl std::fmt::Display, allowed: &str) -> MarginalError {
+    MarginalError::Invalid {
+        key: key.into(),
+        value: value.to_string(),
+        allowed: allowed.into(),
+    }
+}
+
+/// Result alias of this module.
+pub type Result<T> = std::result::Result<T, MarginalError>;
+
+/// The physical state and the size of one marginal-search run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MarginalSpec {
+    /// Dimension (2 or 3).
+    pub d: u32,
+    /// Gas-gas restitution `alpha` in (0, 1].
+    pub alpha: f64,
+    /// Impurity-gas restitution `alpha0` in (0, 1].
+    pub alpha0: f64,
+    /// Diameter ratio `omega = sigma0/sigma`.
+    pub omega: f64,
+    /// Mean solid volume fraction `phi = n V_d`.
+    pub phi: f64,
+    /// Wall temperature ratio `T+/T-`.
+    pub temperature_ratio: f64,
+    /// Slab width in dilute mean free paths `lambda(n) = 1/(sqrt(2) pi n)` (d = 3).
+    pub h_mean_free_paths: f64,
+    /// Simulated gas particles.
+    pub particles: u64,
+    /// Simulated impurities of each species.
+    pub impurities_per_species: u64,
+    /// Cells across the slab (keep `dy <= sigma`).
+    pub cells: usize,
+    /// Time step in dilute mean free times (divide by `chi(phi)` for the same accuracy).
+    pub dt: f64,
+    /// Block length in dilute mean free times.
+    pub block_time: f64,
+    /// Sampling blocks (errors from their scatter; at least 4).
+    pub blocks: usize,
+    /// Transient before sampling, dilute mean free times.
+    pub transient: f64,
+    /// Bulk window: local (dilute) mean free paths left out next to each wall.
+    pub wall_margin: f64,
+    /// A species is resolved when `|Lambda| > z_resolved sigma` (default 2).
+    pub z_resolved: f64,
+}
+
+impl MarginalSpec {
+    /// The issue-4 state `d = 3`, `alpha = alpha0 = 0.8`, `phi = 0.1`, at
+    /// diameter ratio `omega`, with `T+/T- = 3`, `h = 12` mean free paths,
+    /// 24 cells, `dt = 0.04`, 30000 gas particles and 12000 impurities per
+    /// species, 30 mean free times of transient and 48 blocks of 5.
+    pub fn fig4(omega: f64) -> Self {
+        MarginalSpec {
+            d: 3,
+            alpha: 0.8,
+            alpha0: 0.8,
+            omega,
+            phi: 0.1,
+            temperature_ratio: 3.0,
+            h_mean_free_paths: 12.0,
+            particles: 30000,
+            impurities_per_species: 12000,
+            cells: 24,
+            dt: 0.04,
+            block_time: 5.0,
+            blocks: 48,
+            transient: 30.0,
+            wall_margin: 2.0,
+            z_resolved: 2.0,
+        }
+    }
+
+    /// The Case I Enskog config with one impurity species per `mu` of `mus`
+    /// (all with this spec's `omega` and `alpha0`). Validated by
+    /// [`crate::enskog::validate`] when the run is built.
+    pub fn config(&self, mus: &[f64]) -> Result<DsmcConfig> {
+        if mus.is_empty() {
+            return Err(invalid("mus", "[]", "at least one mass ratio"));
+        }
+        if self.blocks < 4 {
+            return Err(invalid("blocks", self.blocks, ">= 4"));
+        }
+        if !(self.z_resolved.is_finite() && self.z_resolved >= 0.0) {
+            return Err(invalid("z_resolved", self.z_resolved, "finite and >= 0"));
+        }
+        if !(self.h_mean_free_paths.is_finite() && self.h_mean_free_paths > 0.0) {
+            return Err(invalid(
+                "h_mean_free_paths",
+                self.h_mean_free_paths,
+                "finite and > 0",
+            ));
+        }
+        if !(self.transient.is_finite() && self.transient >= 0.0) {
+            return Err(invalid("transient", self.transient, "finite and >= 0"));
+        }
+        let d = self.d as usize;
+        let n = density_for_volume_fraction(d, self.phi);
+        let mut c = DsmcConfig::new(self.d, self.particles, self.h_mean_free_paths);
+        c.system.h = None;
+        c.system.h_sigma = Some(self.h_mean_free_paths * units::mean_free_path(d, n));
+        c.system.density = Some(n);
+        c.system.alpha = self.alpha;
+        c.system.temperature_ratio = self.temperature_ratio;
+        c.walls.lower.kind = WallKind::Thermal;
+        c.walls.upper.kind = WallKind::Thermal;
+        c.drive.kind = DriveKind::CaseI;
+        c.drive.xi = XiSource::Measured;
+        c.numerics.cells = Some(self.cells);
+        c.numerics.dt = Some(self.dt);
+        c.sampling.block_time = self.block_time;
+        c.sampling.blocks = self.blocks;
+        for (k, &mu) in mus.iter().enumerate() {
+            c.impurities.push(ImpuritySpecies {
+                name: Some(format!("mu{k}")),
+                mu,
+                omega: self.omega,
+                alpha0: self.alpha0,
+                particles: self.impurities_per_species,
+            });
+        }
+        Ok(c)
+    }
+}
+
+/// `Lambda` and `chi = T0/T` of one species of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SpeciesLambda {
+    /// Mass ratio `mu`.
+    pub mu: f64,
+    /// `Lambda` (jackknife over blocks).
+    pub lambda: Estimate,
+    /// `chi = T0/T` in the bulk (density weighted, jackknife).
+    pub chi: Estimate,
+    /// Sub-window uniformity check of `Lambda` passed.
+    pub uniform: bool,
+}
+
+/// The sign of a measured `Lambda`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LambdaSign {
+    /// `Lambda > z sigma` (impurity to the cold wall).
+    Positive,
+    /// `Lambda < -z sigma` (impurity to the hot wall).
+    Negative,
+    /// `|Lambda| <= z sigma`.
+    Unresolved,
+}
+
+/// The sign of `lambda` with resolution `z` error bars.
+pub fn lambda_sign(lambda: Estimate, z: f64) -> LambdaSign {
+    if lambda.value > z * lambda.error {
+        LambdaSign::Positive
+    } else if lambda.value < -z * lambda.error {
+        LambdaSign::Negative
+    } else {
+        LambdaSign::Unresolved
+    }
+}
+
+/// Analyse a run's profiles: `Lambda` and `chi` of every impurity species
+/// (`mus[k]` the mass ratio of species `k`), in the bulk window leaving out
+/// `wall_margin` local mean free paths at each wall, `Lambda` uniformity on two
+/// sub-windows.
+pub fn species_lambdas(
+    series: &ProfileSeries,
+    d: Dimension,
+    mus: &[f64],
+    wall_margin: f64,
+) -> Result<Vec<SpeciesLambda>> {
+    let w = BulkWindow::resolve(series, BulkWindowSpec::MeanFreePaths(wall_margin), d)?;
+    mus.iter()
+        .enumerate()
+        .map(|(k, &mu)| {
+            let td = thermal_diffusion_factor(series, &w, k, 2)?;
+            let chi = temperature_ratio(series, &w, k)?.chi;
+            Ok(SpeciesLambda {
+                mu,
+                lambda: td.lambda,
+                chi,
+                uniform: td.uniform,
+            })
+        })
+        .collect()
+}
+
+/// Run one Enskog DSMC Case I slab with one impurity species per `mu` of
+/// `mus` (spec [`MarginalSpec::config`], random seed `seed`): transient, then
+/// `spec.blocks` blocks; `Lambda` of each species from [`species_lambdas`].
+pub fn measure_lambdas(spec: &MarginalSpec, mus: &[f64], seed: u64) -> Result<Vec<SpeciesLambda>> {
+    let cfg = spec.config(mus)?;
+    let mut run = EnskogRun::new(&cfg, EnskogOptions::default(), seed)?;
+    let series = run.run_blocks(spec.transient, spec.blocks);
+    let d = if spec.d == 2 {
+        Dimension::Two
+    } else {
+        Dimension::Three
+    };
+    species_lambdas(&series, d, mus, spec.wall_margin)
+}
+
+/// An interval of `mu` holding a sign change of `Lambda`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MarginalBracket {
+    /// Largest resolved `mu` below the change.
+    pub mu_lower: f64,
+    /// Smallest resolved `mu` above the change.
+    pub mu_upper: f64,
+    /// Sign of `Lambda` at `mu_lower`.
+    pub sign_lower: LambdaSign,
+    /// The unresolved `mu` values strictly inside (`Lambda` within `z` errors of zero).
+    pub unresolved: Vec<f64>,
+    /// Zero of the weighted straight line through the points in
+    /// `[mu_lower, mu_upper]` (`mu* = -a/b`, error by propagation with the
+    /// intercept-slope covariance).
+    pub mu_zero: Option<Estimate>,
+}
+
+/// Every sign change of `Lambda` among `points` (any order; sorted by `mu`
+/// here): consecutive *resolved* points of opposite sign (resolution `z`),
+/// with the unresolved points between them. Empty if the resolved points all
+/// have one sign (the marginal `mu` then lies outside the scanned range, or
+/// among unresolved points at its ends).
+pub fn bracket_sign_changes(points: &[SpeciesLambda], z: f64) -> Vec<MarginalBracket> {
+    let mut p: Vec<SpeciesLambda> = points
+        .iter()
+        .copied()
+        .filter(|s| s.mu.is_finite() && s.lambda.value.is_finite())
+        .collect();
+    p.sort_by(|a, b| a.mu.total_cmp(&b.mu));
+    let mut out = Vec::new();
+    let mut last: Option<(usize, LambdaSign)> = None;
+    for (i, s) in p.iter().enumerate() {
+        let sg = lambda_sign(s.lambda, z);
+        if sg == LambdaSign::Unresolved {
+            continue;
+        }
+        if let Some((j, sj)) = last
+            && sj != sg
+        {
+            let inside = &p[j..=i];
+            out.push(MarginalBracket {
+                mu_lower: p[j].mu,
+                mu_upper: s.mu,
+                sign_lower: sj,
+                unresolved: p[j + 1..i].iter().map(|q| q.mu).collect(),
+                mu_zero: line_zero(inside),
+            });
+        }
+        last = Some((i, sg));
+    }
+    out
+}
+
+fn line_zero(p: &[SpeciesLambda]) -> Option<Estimate> {
+    let x: Vec<f64> = p.iter().map(|s| s.mu).collect();
+    let y: Vec<f64> = p.iter().map(|s| s.lambda.value).collect();
+    let e: Vec<f64> = p.iter().map(|s| s.lambda.error).collect();
+    let sig = if e.iter().all(|v| *v > 0.0 && v.is_finite()) {
+        Some(e.as_slice())
+    } else {
+        None
+    };
+    let f = fit_line(&x, &y, sig).ok()?;
+    let (a, b) = (f.intercept, f.slope);
+    if b.value == 0.0 {
+        return None;
+    }
+    let m = -a.value / b.value;
+    let var = (a.error * a.error + m * m * b.error * b.error + 2.0 * m * f.covariance)
+        / (b.value * b.value);
+    Some(Estimate::new(m, var.max(0.0).sqrt()))
+}
+
+/// `count` mass ratios evenly spaced in `ln mu` strictly inside `(lo, hi)`.
+pub fn refinement_mus(lo: f64, hi: f64, count: usize) -> Vec<f64> {
+    let (a, b) = (lo.ln(), hi.ln());
+    (1..=count)
+        .map(|i| (a + (b - a) * i as f64 / (count + 1) as f64).exp())
+        .collect()
+}
+
+/// Outcome of [`search_marginal`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MarginalSearchResult {
+    /// Diameter ratio.
+    pub omega: f64,
+    /// Species of the first run.
+    pub first: Vec<SpeciesLambda>,
+    /// Species of the refinement run (empty if no bracket was found).
+    pub refined: Vec<SpeciesLambda>,
+    /// Brackets on the first run alone.
+    pub first_brackets: Vec<MarginalBracket>,
+    /// Brackets on the union of both runs' points.
+    pub brackets: Vec<MarginalBracket>,
+}
+
+/// Measure `Lambda` for the species `mus` in one run (seed `seed`), bracket
+/// its sign change(s), then, if `refine > 0` and a bracket exists, run again
+/// (seed `seed + 1`) with `refine` species evenly spaced in `ln mu` inside the
+/// bracket closest to `mu = 1` in `ln mu` and bracket again on all points.
+pub fn search_marginal(
+    spec: &MarginalSpec,
+    mus: &[f64],
+    refine: usize,
+    seed: u64,
+) -> Result<MarginalSearchResult> {
+    if let Some(m) = mus.iter().find(|m| !(m.is_finite() && **m > 0.0)) {
+        return Err(invalid("mus", m, "finite and > 0"));
+    }
+    let first = measure_lambdas(spec, mus, seed)?;
+    let first_brackets = bracket_sign_changes(&first, spec.z_resolved);
+    let target = first_brackets.iter().min_by(|a, b| {
+        let c = |x: &MarginalBracket| (x.mu_lower * x.mu_upper).sqrt().ln().abs();
+        c(a).total_cmp(&c(b))
+    });
+    let refined = match target {
+        Some(b) if refine > 0 => measure_lambdas(
+            spec,
+            &refinement_mus(b.mu_lower, b.mu_upper, refine),
+            seed + 1,
+        )?,
+        _ => Vec::new(),
+    };
+    let all: Vec<SpeciesLambda> = first.iter().chain(&refined).copied().collect();
+    let brackets = bracket_sign_changes(&all, spec.z_resolved);
+    Ok(MarginalSearchResult {
+        omega: spec.omega,
+        first,
+        refined,
+        first_brackets,
+        brackets,
+    })
+}

@@ -1,0 +1,190 @@
+//! Marginal mass ratio by Enskog DSMC: the bracket logic on synthetic values,
+//! a mechanically identical impurity (Lambda = 0 exactly), and the issue-4 runs
+//! (ignored, they print the table against the three Sonine levels).
+
+use granseg_analysis::stats::Estimate;
+use granseg_core::Dimension;
+use granseg_core::Mechanics;
+use granseg_dsmc::marginal::{
+    LambdaSign, MarginalSpec, SpeciesLambda, bracket_sign_changes, lambda_sign, measure_lambdas,
+    refinement_mus, search_marginal,
+};
+use granseg_theory::diffusion::enskog::{
+    EnskogSonine, MarginalSearch, marginal_curve, thermal_diffusion_factor,
+};
+use granseg_theory::gas::transport::CumulantCorrection;
+
+fn pt(mu: f64, v: f64, e: f64) -> SpeciesLambda {
+    SpeciesLambda {
+        mu,
+        lambda: Estimate::new(v, e),
+        chi: Estimate::new(1.0, 0.0),
+        uniform: true,
+    }
+}
+
+#[test]
+fn bracket_logic_on_synthetic_values() {
+    assert_eq!(
+        lambda_sign(Estimate::new(0.05, 0.02), 2.0),
+        LambdaSign::Positive
+    );
+    assert_eq!(
+        lambda_sign(Estimate::new(-0.05, 0.02), 2.0),
+        LambdaSign::Negative
+    );
+    assert_eq!(
+        lambda_sign(Estimate::new(0.03, 0.02), 2.0),
+        LambdaSign::Unresolved
+    );
+    // Lambda = 0.5 (mu - 1.3), errors 0.02, unsorted input: points at 1.25 and
+    // 1.32 are within 2 sigma of zero
+    let mus = [1.6, 1.1, 1.32, 1.8, 1.25];
+    let p: Vec<SpeciesLambda> = mus.iter().map(|&m| pt(m, 0.5 * (m - 1.3), 0.02)).collect();
+    let b = bracket_sign_changes(&p, 2.0);
+    assert_eq!(b.len(), 1);
+    assert_eq!((b[0].mu_lower, b[0].mu_upper), (1.1, 1.6));
+    assert_eq!(b[0].sign_lower, LambdaSign::Negative);
+    assert_eq!(b[0].unresolved, vec![1.25, 1.32]);
+    let z = b[0].mu_zero.unwrap();
+    assert!((z.value - 1.3).abs() < 1e-12, "{z:?}");
+    // all one sign: no bracket
+    let q: Vec<SpeciesLambda> = mus.iter().map(|&m| pt(m, 0.1 + m, 0.01)).collect();
+    assert!(bracket_sign_changes(&q, 2.0).is_empty());
+    // two sign changes
+    let r = [pt(0.5, 1.0, 0.1), pt(1.0, -1.0, 0.1), pt(2.0, 1.0, 0.1)];
+    let b = bracket_sign_changes(&r, 2.0);
+    assert_eq!(b.len(), 2);
+    assert_eq!((b[1].mu_lower, b[1].mu_upper), (1.0, 2.0));
+    // refinement points strictly inside, geometric
+    let m = refinement_mus(1.0, 4.0, 3);
+    assert!((m[1] - 2.0).abs() < 1e-12 && m[0] > 1.0 && m[2] < 4.0);
+}
+
+#[test]
+fn bad_parameters_are_errors_naming_them() {
+    let s = MarginalSpec::fig4(1.0);
+    let e = s.config(&[]).unwrap_err().to_string();
+    assert!(e.contains("mus"), "{e}");
+    let mut t = s.clone();
+    t.blocks = 2;
+    assert!(t.config(&[1.0]).unwrap_err().to_string().contains("blocks"));
+    let e = search_marginal(&s, &[1.0, -2.0], 0, 1)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("mus") && e.contains("-2"), "{e}");
+    let mut u = s.clone();
+    u.phi = 0.7;
+    let e = measure_lambdas(&u, &[1.0], 1).unwrap_err().to_string();
+    assert!(e.contains("phi"), "{e}");
+}
+
+/// Two species mechanically identical to the gas (mu = omega = 1,
+/// alpha0 = alpha) in one Case I slab with a temperature gradient: each is a
+/// gas particle, so n0/n is uniform and Lambda = 0, chi = 1 exactly.
+#[test]
+fn identical_impurities_have_zero_lambda() {
+    let mut s = MarginalSpec::fig4(1.0);
+    s.particles = 5000;
+    s.impurities_per_species = 3000;
+    s.h_mean_free_paths = 8.0;
+    s.cells = 16;
+    s.blocks = 10;
+    s.block_time = 4.0;
+    s.transient = 15.0;
+    let r = measure_lambdas(&s, &[1.0, 1.0], 11).unwrap();
+    for x in &r {
+        println!(
+            "identical: Lambda = {:.4} +- {:.4}, chi = {:.4} +- {:.4}",
+            x.lambda.value, x.lambda.error, x.chi.value, x.chi.error
+        );
+        assert!(x.lambda.error > 0.0 && x.lambda.error < 0.1);
+        assert!(x.lambda.value.abs() < 3.5 * x.lambda.error, "{x:?}");
+        assert!(
+            (x.chi.value - 1.0).abs() < 3.5 * x.chi.error + 1e-3,
+            "{x:?}"
+        );
+    }
+}
+
+fn theory(omega: f64) -> Vec<(EnskogSonine, Option<f64>)> {
+    marginal_curve(
+        Dimension::Three,
+        0.8,
+        0.8,
+        0.1,
+        &[omega],
+        &EnskogSonine::ALL,
+        CumulantCorrection::FirstSonine,
+        MarginalSearch::default(),
+    )
+    .unwrap()
+    .remove(0)
+    .mu
+}
+
+fn fig4_run(omega: f64, mus: &[f64], seed: u64) {
+    let spec = MarginalSpec::fig4(omega);
+    let t0 = std::time::Instant::now();
+    let r = search_marginal(&spec, mus, 3, seed).unwrap();
+    println!(
+        "omega = {omega} (d = 3, alpha = alpha0 = 0.8, phi = 0.1, T+/T- = {}, h = {} mfp, N = {}, N0 = {}/species, {} blocks x {} mft), wall time {:.0} s",
+        spec.temperature_ratio,
+        spec.h_mean_free_paths,
+        spec.particles,
+        spec.impurities_per_species,
+        spec.blocks,
+        spec.block_time,
+        t0.elapsed().as_secs_f64()
+    );
+    for (name, set) in [("first", &r.first), ("refined", &r.refined)] {
+        for x in set.iter() {
+            let th: Vec<String> = EnskogSonine::ALL
+                .iter()
+                .map(|&l| {
+                    let m = Mechanics::new(3, 0.8, 0.8, x.mu, omega).unwrap();
+                    let v = thermal_diffusion_factor(&m, 0.1, l, CumulantCorrection::FirstSonine);
+                    format!("{:+.4}", v.unwrap_or(f64::NAN))
+                })
+                .collect();
+            println!(
+                "  {name:8} mu = {:.4}: Lambda = {:+.4} +- {:.4} ({:?}), chi = {:.4} +- {:.4}, uniform {}; theory Lambda (1st std, 1st mod, 2nd) {}",
+                x.mu,
+                x.lambda.value,
+                x.lambda.error,
+                lambda_sign(x.lambda, spec.z_resolved),
+                x.chi.value,
+                x.chi.error,
+                x.uniform,
+                th.join(" ")
+            );
+        }
+    }
+    for b in &r.brackets {
+        println!(
+            "  bracket: mu in ({:.4}, {:.4}), unresolved inside {:?}, linear zero {:?}",
+            b.mu_lower, b.mu_upper, b.unresolved, b.mu_zero
+        );
+    }
+    for (l, m) in theory(omega) {
+        println!("  theory {l:?}: marginal mu = {m:?}");
+    }
+}
+
+#[test]
+#[ignore]
+fn marginal_mu_omega_2() {
+    fig4_run(2.0, &[1.1, 1.3, 1.45, 1.6, 1.8], 21);
+}
+
+#[test]
+#[ignore]
+fn marginal_mu_omega_half() {
+    fig4_run(0.5, &[0.6, 0.68, 0.74, 0.8, 0.9], 31);
+}
+
+#[test]
+#[ignore]
+fn marginal_mu_omega_1_5() {
+    fig4_run(1.5, &[1.0, 1.1, 1.2, 1.3, 1.45], 41);
+}
