@@ -10,7 +10,8 @@ use granseg_dsmc::marginal::{
     refinement_mus, search_marginal,
 };
 use granseg_theory::diffusion::enskog::{
-    EnskogSonine, MarginalSearch, marginal_curve, thermal_diffusion_factor,
+    EnskogSonine, MarginalSearch, marginal_curve, temperature_ratio_white_noise,
+    thermal_diffusion_factor,
 };
 use granseg_theory::gas::transport::CumulantCorrection;
 
@@ -187,4 +188,62 @@ fn marginal_mu_omega_half() {
 #[ignore]
 fn marginal_mu_omega_1_5() {
     fig4_run(1.5, &[1.0, 1.1, 1.2, 1.3, 1.45], 41);
+}
+
+/// Theory `Lambda(mu)` at the species of the runs above (three Sonine levels).
+#[test]
+#[ignore]
+fn theory_lambda_table() {
+    for (omega, mus) in [
+        (2.0, vec![1.1, 1.3, 1.45, 1.6, 1.8]),
+        (0.5, vec![0.6, 0.68, 0.74, 0.8, 0.9]),
+        (1.5, vec![1.0, 1.1, 1.2, 1.3, 1.45]),
+        (2.0, vec![2.0, 2.2, 2.5, 3.0]),
+        (0.5, vec![0.85, 0.95, 1.05, 1.15, 1.3]),
+    ] {
+        for mu in mus {
+            let th: Vec<String> = EnskogSonine::ALL
+                .iter()
+                .map(|&l| {
+                    let m = Mechanics::new(3, 0.8, 0.8, mu, omega).unwrap();
+                    let v = thermal_diffusion_factor(&m, 0.1, l, CumulantCorrection::FirstSonine);
+                    format!("{:+.4}", v.unwrap_or(f64::NAN))
+                })
+                .collect();
+            let m = Mechanics::new(3, 0.8, 0.8, mu, omega).unwrap();
+            let chi = temperature_ratio_white_noise(&m, 0.1, CumulantCorrection::FirstSonine)
+                .unwrap_or(f64::NAN);
+            let second = EnskogSonine::ALL[2];
+            let lp: Vec<String> = [0.06, 0.08, 0.12, 0.14]
+                .iter()
+                .map(|&phi| {
+                    let v =
+                        thermal_diffusion_factor(&m, phi, second, CumulantCorrection::FirstSonine);
+                    format!("{:+.4}", v.unwrap_or(f64::NAN))
+                })
+                .collect();
+            println!(
+                "omega = {omega} mu = {mu}: theory Lambda {}; chi_I {chi:.4}; 2nd-level Lambda at phi = 0.06, 0.08, 0.12, 0.14: {}",
+                th.join(" "),
+                lp.join(" ")
+            );
+        }
+        for (l, m) in theory(omega) {
+            println!("  theory {l:?}: marginal mu = {m:?}");
+        }
+    }
+}
+
+/// Wider scan at omega = 2 (the first scan found Lambda < 0 up to mu = 1.8).
+#[test]
+#[ignore]
+fn marginal_mu_omega_2_wide() {
+    fig4_run(2.0, &[1.8, 2.0, 2.2, 2.5, 3.0], 22);
+}
+
+/// Wider scan at omega = 0.5 (the first scan found Lambda < 0 up to mu = 0.9).
+#[test]
+#[ignore]
+fn marginal_mu_omega_half_wide() {
+    fig4_run(0.5, &[0.85, 0.95, 1.05, 1.15, 1.3], 32);
 }
