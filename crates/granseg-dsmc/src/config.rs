@@ -459,7 +459,9 @@ impl DsmcConfig {
                 "in (0, 1]",
             ));
         }
-        if !(dr.bulk_margin >= 0.0 && 2.0 * dr.bulk_margin * lam < 0.9 * h) {
+        // The feedback window only matters for Case II; other drives ignore it.
+        let margin_used = dr.kind == DriveKind::CaseIi;
+        if !(dr.bulk_margin >= 0.0 && (!margin_used || 2.0 * dr.bulk_margin * lam < 0.9 * h)) {
             return Err(DsmcError::invalid(
                 "drive.bulk_margin",
                 dr.bulk_margin,
