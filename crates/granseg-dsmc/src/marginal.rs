@@ -14,6 +14,12 @@
 //! between two consecutive resolved species of opposite sign
 //! ([`bracket_sign_changes`]); [`search_marginal`] then places a second run's
 //! species inside that interval and brackets again on the union of the points.
+//!
+//! Caveat: the errors are jackknife errors within one run; the species of a
+//! run share the gas and its slow fluctuations, so a run's whole `Lambda(mu)`
+//! can shift by more than these errors (seen between the first and the
+//! refinement run); [`MarginalSearchResult::first_brackets`] (one run) is the
+//! safer bracket.
 //! Reduced units `m = sigma = 1`, `T- = 1`.
 
 use crate::config::{DriveKind, ImpuritySpecies, WallKind, XiSource};

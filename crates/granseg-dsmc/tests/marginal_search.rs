@@ -125,11 +125,16 @@ fn theory(omega: f64) -> Vec<(EnskogSonine, Option<f64>)> {
 }
 
 fn fig4_run(omega: f64, mus: &[f64], seed: u64) {
-    let spec = MarginalSpec::fig4(omega);
+    spec_run(MarginalSpec::fig4(omega), mus, seed);
+}
+
+fn spec_run(spec: MarginalSpec, mus: &[f64], seed: u64) {
+    let omega = spec.omega;
     let t0 = std::time::Instant::now();
     let r = search_marginal(&spec, mus, 3, seed).unwrap();
     println!(
-        "omega = {omega} (d = 3, alpha = alpha0 = 0.8, phi = 0.1, T+/T- = {}, h = {} mfp, N = {}, N0 = {}/species, {} blocks x {} mft), wall time {:.0} s",
+        "omega = {omega} (d = 3, alpha = alpha0 = 0.8, phi = {}, T+/T- = {}, h = {} mfp, N = {}, N0 = {}/species, {} blocks x {} mft), wall time {:.0} s",
+        spec.phi,
         spec.temperature_ratio,
         spec.h_mean_free_paths,
         spec.particles,
@@ -144,7 +149,8 @@ fn fig4_run(omega: f64, mus: &[f64], seed: u64) {
                 .iter()
                 .map(|&l| {
                     let m = Mechanics::new(3, 0.8, 0.8, x.mu, omega).unwrap();
-                    let v = thermal_diffusion_factor(&m, 0.1, l, CumulantCorrection::FirstSonine);
+                    let v =
+                        thermal_diffusion_factor(&m, spec.phi, l, CumulantCorrection::FirstSonine);
                     format!("{:+.4}", v.unwrap_or(f64::NAN))
                 })
                 .collect();
@@ -187,7 +193,7 @@ fn marginal_mu_omega_half() {
 #[test]
 #[ignore]
 fn marginal_mu_omega_1_5() {
-    fig4_run(1.5, &[1.0, 1.1, 1.2, 1.3, 1.45], 41);
+    fig4_run(1.5, &[1.1, 1.3, 1.5, 1.7, 1.9], 41);
 }
 
 /// Theory `Lambda(mu)` at the species of the runs above (three Sonine levels).
@@ -246,4 +252,14 @@ fn marginal_mu_omega_2_wide() {
 #[ignore]
 fn marginal_mu_omega_half_wide() {
     fig4_run(0.5, &[0.85, 0.95, 1.05, 1.15, 1.3], 32);
+}
+
+/// Near-dilute control (phi = 0.001, same slab in mean free paths, omega = 2):
+/// separates a dense-gas (non-local) discrepancy from one of the slab itself.
+#[test]
+#[ignore]
+fn lambda_near_dilute_omega_2() {
+    let mut s = MarginalSpec::fig4(2.0);
+    s.phi = 0.001;
+    spec_run(s, &[1.2, 1.6, 2.0], 51);
 }
