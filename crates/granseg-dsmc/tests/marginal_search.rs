@@ -263,3 +263,13 @@ fn lambda_near_dilute_omega_2() {
     s.phi = 0.001;
     spec_run(s, &[1.2, 1.6, 2.0], 51);
 }
+
+/// Weak-gradient control at phi = 0.1, omega = 2 (T+/T- = 1.5: the local volume
+/// fraction varies less across the slab).
+#[test]
+#[ignore]
+fn lambda_weak_gradient_omega_2() {
+    let mut s = MarginalSpec::fig4(2.0);
+    s.temperature_ratio = 1.5;
+    spec_run(s, &[1.6, 2.0, 2.5], 61);
+}
