@@ -273,3 +273,14 @@ fn lambda_weak_gradient_omega_2() {
     s.temperature_ratio = 1.5;
     spec_run(s, &[1.6, 2.0, 2.5], 61);
 }
+
+/// Wall-layer control: as [`lambda_weak_gradient_omega_2`] with a bulk window
+/// leaving out 4 local mean free paths at each wall instead of 2.
+#[test]
+#[ignore]
+fn lambda_weak_gradient_wide_margin_omega_2() {
+    let mut s = MarginalSpec::fig4(2.0);
+    s.temperature_ratio = 1.5;
+    s.wall_margin = 4.0;
+    spec_run(s, &[1.6, 2.0, 2.5], 61);
+}
