@@ -34,18 +34,12 @@ pub fn collide_pair<const D: usize>(
     alpha: f64,
     s: &[f64; D],
 ) -> f64 {
-    let mut sg = 0.0;
-    for k in 0..D {
-        sg += s[k] * (vi[k] - vj[k]);
-    }
-    let inv_m = 1.0 / (mi + mj);
-    let fi = mj * inv_m * (1.0 + alpha) * sg;
-    let fj = mi * inv_m * (1.0 + alpha) * sg;
+    let (fi, fj, lost) = normal_kicks(vi, vj, mi, mj, alpha, s);
     for k in 0..D {
         vi[k] -= fi * s[k];
         vj[k] += fj * s[k];
     }
-    (1.0 - alpha * alpha) * 0.5 * mi * mj * inv_m * sg * sg
+    lost
 }
 
 /// Post-collision velocity of particle `i` only (test-particle collisions:
@@ -60,16 +54,36 @@ pub fn collide_test_particle<const D: usize>(
     alpha: f64,
     s: &[f64; D],
 ) -> f64 {
+    let (fi, _, lost) = normal_kicks(vi, vj, mi, mj, alpha, s);
+    for k in 0..D {
+        vi[k] -= fi * s[k];
+    }
+    lost
+}
+
+/// The velocity changes along `s` of the collision rule and the energy lost:
+/// `(m_j (1+alpha) s.g/(m_i+m_j), m_i (1+alpha) s.g/(m_i+m_j),
+///   (1-alpha^2) m_i m_j/(2(m_i+m_j)) (s.g)^2)`.
+#[inline(always)]
+fn normal_kicks<const D: usize>(
+    vi: &[f64; D],
+    vj: &[f64; D],
+    mi: f64,
+    mj: f64,
+    alpha: f64,
+    s: &[f64; D],
+) -> (f64, f64, f64) {
     let mut sg = 0.0;
     for k in 0..D {
         sg += s[k] * (vi[k] - vj[k]);
     }
     let inv_m = 1.0 / (mi + mj);
-    let fi = mj * inv_m * (1.0 + alpha) * sg;
-    for k in 0..D {
-        vi[k] -= fi * s[k];
-    }
-    (1.0 - alpha * alpha) * 0.5 * mi * mj * inv_m * sg * sg
+    let kick = (1.0 + alpha) * sg * inv_m;
+    (
+        mj * kick,
+        mi * kick,
+        (1.0 - alpha * alpha) * 0.5 * mi * mj * inv_m * sg * sg,
+    )
 }
 
 #[cfg(test)]

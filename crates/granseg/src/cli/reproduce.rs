@@ -150,6 +150,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         command: std::env::args().collect::<Vec<_>>().join(" "),
     };
     let rep = driver::reproduce(&recipes, &engines(args.jobs)?, &opts)?;
+    print_outputs(&rep);
+    Ok(())
+}
+
+/// Print the files a reproduction wrote, one line per figure, then the report.
+/// Shared by `granseg reproduce` and `granseg sweep`.
+pub(crate) fn print_outputs(rep: &driver::Reproduction) {
     for (fd, files) in &rep.figures {
         println!(
             "{}: {}, {}, {}",
@@ -165,5 +172,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         rep.report_html.display(),
         fmt_duration(rep.seconds)
     );
-    Ok(())
 }

@@ -3,7 +3,6 @@
 //! same run cache, figures, CSV and report as `granseg reproduce`.
 
 use crate::recipes::driver::{self, ReproduceOptions};
-use crate::recipes::sweep::fmt_duration;
 use crate::recipes::{Budget, Recipe};
 use std::path::PathBuf;
 
@@ -51,20 +50,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         command: std::env::args().collect::<Vec<_>>().join(" "),
     };
     let rep = driver::reproduce(&recipes, &super::reproduce::engines(args.jobs)?, &opts)?;
-    for (fd, files) in &rep.figures {
-        println!(
-            "{}: {}, {}, {}",
-            fd.recipe.name,
-            files.svg.display(),
-            files.png.display(),
-            files.csv.display()
-        );
-    }
-    println!(
-        "report: {} and {} ({})",
-        rep.report_md.display(),
-        rep.report_html.display(),
-        fmt_duration(rep.seconds)
-    );
+    super::reproduce::print_outputs(&rep);
     Ok(())
 }
