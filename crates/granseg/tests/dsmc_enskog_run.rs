@@ -5,39 +5,22 @@
 //! under-resolved non-local step. The bad Enskog configs are in the corpus
 //! (`configs/bad/enskog_*.toml`, checked by `dsmc_configs.rs`).
 
+mod common;
+
+use common::{granseg, ok, summary};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn granseg() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granseg"))
-}
 
 fn config() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/configs/good/enskog_small.toml")
 }
 
 fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granseg-enskog-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::tmpdir("enskog", tag)
 }
 
 fn run(args: &[&str], extra: &[&Path]) -> std::process::Output {
-    let out = granseg()
-        .args(["dsmc", "run", "--quiet"])
-        .args(args)
-        .args(extra)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    assert!(out.status.success(), "{stderr}");
-    out
-}
-
-fn summary(dir: &Path) -> Value {
-    serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
+    ok(common::dsmc_run(args, extra))
 }
 
 fn est(v: &Value) -> (f64, f64) {

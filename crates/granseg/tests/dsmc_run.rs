@@ -2,13 +2,11 @@
 //! interrupt + resume giving the same numbers as an uninterrupted run (also
 //! with a different thread count).
 
-use serde_json::Value;
+mod common;
+
+use common::{granseg, ok, summary};
 use std::path::{Path, PathBuf};
 use std::process::Command;
-
-fn granseg() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granseg"))
-}
 
 fn config(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -17,37 +15,11 @@ fn config(name: &str) -> PathBuf {
 }
 
 fn tmpdir(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granseg-run-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::tmpdir("run", tag)
 }
 
 fn run(args: &[&str], extra: &[&Path]) -> std::process::Output {
-    let out = granseg()
-        .args(["dsmc", "run", "--quiet"])
-        .args(args)
-        .args(extra)
-        .output()
-        .unwrap();
-    assert!(
-        !String::from_utf8_lossy(&out.stderr).contains("panicked"),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
-fn ok(out: std::process::Output) -> std::process::Output {
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
-fn summary(dir: &Path) -> Value {
-    serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
+    common::dsmc_run(args, extra)
 }
 
 #[test]
