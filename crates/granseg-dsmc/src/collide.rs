@@ -53,6 +53,58 @@ impl<const D: usize> Velocity<D> for [f32; D] {
     }
 }
 
+/// The velocities of a set of particles, by index: a slice of stored
+/// velocities (`[V]`, the Enskog engine) or the per-component columns of a
+/// cell ([`Columns`], the Boltzmann engine). Loads and stores as [`Velocity`].
+pub(crate) trait Velocities<const D: usize> {
+    /// Number of particles.
+    fn count(&self) -> usize;
+    /// Velocity of particle `i` in double precision.
+    fn at(&self, i: usize) -> [f64; D];
+    /// Store `v` as the velocity of particle `i` (rounded to the stored precision).
+    fn put(&mut self, i: usize, v: &[f64; D]);
+}
+
+impl<const D: usize, V: Velocity<D>> Velocities<D> for [V] {
+    #[inline(always)]
+    fn count(&self) -> usize {
+        self.len()
+    }
+    #[inline(always)]
+    fn at(&self, i: usize) -> [f64; D] {
+        self[i].get()
+    }
+    #[inline(always)]
+    fn put(&mut self, i: usize, v: &[f64; D]) {
+        self[i].set(v)
+    }
+}
+
+/// Velocities stored by component (structure of arrays): `v[k][i]` is
+/// component `k` of particle `i`, single precision; all columns have the
+/// same length.
+pub(crate) struct Columns<'a, const D: usize> {
+    /// One column per velocity component.
+    pub v: [&'a mut [f32]; D],
+}
+
+impl<const D: usize> Velocities<D> for Columns<'_, D> {
+    #[inline(always)]
+    fn count(&self) -> usize {
+        self.v[0].len()
+    }
+    #[inline(always)]
+    fn at(&self, i: usize) -> [f64; D] {
+        std::array::from_fn(|k| self.v[k][i] as f64)
+    }
+    #[inline(always)]
+    fn put(&mut self, i: usize, w: &[f64; D]) {
+        for k in 0..D {
+            self.v[k][i] = w[k] as f32;
+        }
+    }
+}
+
 /// Uniform double in `[0, 1)` from 64 random bits.
 #[inline(always)]
 pub(crate) fn unit(r: u64) -> f64 {
@@ -147,32 +199,41 @@ pub(crate) fn kick_gas<const D: usize, V: Velocity<D>>(
     xi2_dt: f64,
     rng: &mut Rng,
 ) -> f64 {
-    let n = v.len();
+    kick_gas_set(v, xi2_dt, rng)
+}
+
+/// [`kick_gas`] for any [`Velocities`].
+pub(crate) fn kick_gas_set<const D: usize, S: Velocities<D> + ?Sized>(
+    v: &mut S,
+    xi2_dt: f64,
+    rng: &mut Rng,
+) -> f64 {
+    let n = v.count();
     if n < 2 || xi2_dt <= 0.0 {
         return 0.0;
     }
     let a = (xi2_dt * n as f64 / (n as f64 - 1.0)).sqrt();
     let mut e0 = 0.0;
     let mut zs = [0.0; D];
-    for vi in v.iter_mut() {
-        let mut w = vi.get();
+    for i in 0..n {
+        let mut w = v.at(i);
         for k in 0..D {
             e0 += w[k] * w[k];
             let z: f64 = rng.sample(StandardNormal);
             zs[k] += z;
             w[k] += a * z;
         }
-        vi.set(&w);
+        v.put(i, &w);
     }
     let mut e1 = 0.0;
-    for vi in v.iter_mut() {
-        let mut w = vi.get();
+    for i in 0..n {
+        let mut w = v.at(i);
         for k in 0..D {
             w[k] -= a * zs[k] / n as f64;
         }
-        vi.set(&w);
+        v.put(i, &w);
         // the energy of the stored velocity
-        let w = vi.get();
+        let w = v.at(i);
         for k in 0..D {
             e1 += w[k] * w[k];
         }
@@ -188,20 +249,30 @@ pub(crate) fn kick_test<const D: usize, V: Velocity<D>>(
     mass: f64,
     rng: &mut Rng,
 ) -> f64 {
+    kick_test_set(v, xi2_dt, mass, rng)
+}
+
+/// [`kick_test`] for any [`Velocities`].
+pub(crate) fn kick_test_set<const D: usize, S: Velocities<D> + ?Sized>(
+    v: &mut S,
+    xi2_dt: f64,
+    mass: f64,
+    rng: &mut Rng,
+) -> f64 {
     if xi2_dt <= 0.0 {
         return 0.0;
     }
     let a = xi2_dt.sqrt();
     let mut de = 0.0;
-    for vi in v.iter_mut() {
-        let old = vi.get();
+    for i in 0..v.count() {
+        let old = v.at(i);
         let mut w = old;
         for wk in w.iter_mut() {
             let z: f64 = rng.sample(StandardNormal);
             *wk += a * z;
         }
-        vi.set(&w);
-        let w = vi.get();
+        v.put(i, &w);
+        let w = v.at(i);
         for k in 0..D {
             de += w[k] * w[k] - old[k] * old[k];
         }
@@ -225,18 +296,18 @@ fn pair(r: u64, n: usize) -> (usize, usize) {
 /// majorant of `|g|` (raised when exceeded, for the next steps); `gmax0[k]`
 /// the impurity-gas majorants. `out0[k]` receives the impurity collisions.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn collide_cell<const D: usize, V: Velocity<D>>(
+pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
     p: &CellParams,
     species: &[SpeciesKernel],
-    gas: &mut [V],
-    imp: &mut [&mut [V]],
+    gas: &mut S,
+    imp: &mut [S],
     gmax: &mut f64,
     gmax0: &mut [f64],
     out: &mut CellOut,
     out0: &mut [CellOut],
     rng: &mut Rng,
 ) {
-    let n = gas.len();
+    let n = gas.count();
     if n == 0 {
         return;
     }
@@ -249,7 +320,7 @@ pub(crate) fn collide_cell<const D: usize, V: Velocity<D>>(
     let mut total = rate_g;
     let mut rates = Vec::with_capacity(species.len());
     for (k, sp) in species.iter().enumerate() {
-        let r = imp[k].len() as f64 * nf * p.w_over_dy * sp.cross * gmax0[k];
+        let r = imp[k].count() as f64 * nf * p.w_over_dy * sp.cross * gmax0[k];
         rates.push(r);
         total += r;
     }
@@ -293,7 +364,7 @@ pub(crate) fn collide_cell<const D: usize, V: Velocity<D>>(
         if kind == usize::MAX {
             out.candidates += 1;
             let (i, j) = pair(rng.next_u64(), n);
-            let (vi, vj) = (gas[i].get(), gas[j].get());
+            let (vi, vj) = (gas.at(i), gas.at(j));
             let mut g = [0.0; D];
             let mut g2 = 0.0;
             for k in 0..D {
@@ -310,8 +381,8 @@ pub(crate) fn collide_cell<const D: usize, V: Velocity<D>>(
             let s = contact_direction(&g, g2, rng);
             let (mut a, mut b) = (vi, vj);
             out.dissipated += collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &s);
-            gas[i].set(&a);
-            gas[j].set(&b);
+            gas.put(i, &a);
+            gas.put(j, &b);
             out.collisions += 1;
         } else {
             let sp = &species[kind];
@@ -319,9 +390,9 @@ pub(crate) fn collide_cell<const D: usize, V: Velocity<D>>(
             o.candidates += 1;
             let imps = &mut imp[kind];
             let r = rng.next_u64();
-            let i = (((r >> 32) * imps.len() as u64) >> 32) as usize;
+            let i = (((r >> 32) * imps.count() as u64) >> 32) as usize;
             let j = (((r & 0xFFFF_FFFF) * n as u64) >> 32) as usize;
-            let (vi, vj) = (imps[i].get(), gas[j].get());
+            let (vi, vj) = (imps.at(i), gas.at(j));
             let mut g = [0.0; D];
             let mut g2 = 0.0;
             for k in 0..D {
@@ -339,7 +410,7 @@ pub(crate) fn collide_cell<const D: usize, V: Velocity<D>>(
             let s = contact_direction(&g, g2, rng);
             let mut a = vi;
             o.dissipated += collide_test_particle(&mut a, &vj, sp.mass, 1.0, sp.alpha0, &s);
-            imps[i].set(&a);
+            imps.put(i, &a);
             o.collisions += 1;
         }
     }

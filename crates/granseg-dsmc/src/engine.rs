@@ -12,11 +12,12 @@
 //! the number of threads.
 
 use crate::collide::{
-    CellOut, CellParams, SpeciesKernel, Velocity, collide_cell, kick_gas, kick_test,
+    CellOut, CellParams, Columns, SpeciesKernel, Velocities, collide_cell, kick_gas_set,
+    kick_test_set,
 };
 use crate::config::{Derived, DriveKind, DsmcConfig, WallKind, XiSource};
 use crate::error::{DsmcError, Result};
-use crate::particles::{BlockView, Grid, Particles, Vel, Wall, split_at_bounds};
+use crate::particles::{BlockView, Grid, Particles, Wall, split_at_bounds};
 use crate::shear_control::{self, ControlSettings, ShearController};
 use crate::sums::{
     self, FieldScale, Sums, add_gas_moments, add_imp_moments, gas_stride, imp_stride, rate_stride,
@@ -291,7 +292,7 @@ impl<const D: usize> Engine<D> {
         for c in 0..dv.cells {
             let v = gas.cell_velocities(c);
             ema_n[c] = v.len() as f64;
-            ema_e[c] = thermal_energy(v);
+            ema_e[c] = thermal_energy(&v[..]);
         }
         let mft = dv.mean_free_time;
         let monitor_steps =
@@ -864,20 +865,20 @@ struct StepCtx {
     sampling: bool,
 }
 
-fn thermal_energy<const D: usize, V: Velocity<D>>(v: &[V]) -> f64 {
-    if v.is_empty() {
+fn thermal_energy<const D: usize, S: Velocities<D> + ?Sized>(v: &S) -> f64 {
+    if v.count() == 0 {
         return 0.0;
     }
     let mut s = [0.0; D];
     let mut s2 = 0.0;
-    for vi in v {
-        let vi = vi.get();
+    for i in 0..v.count() {
+        let vi = v.at(i);
         for k in 0..D {
             s[k] += vi[k];
             s2 += vi[k] * vi[k];
         }
     }
-    let n = v.len() as f64;
+    let n = v.count() as f64;
     0.5 * (s2 - s.iter().map(|x| x * x).sum::<f64>() / n)
 }
 
@@ -900,8 +901,8 @@ fn process_block<const D: usize>(
     let mut itmp = vec![0.0; is];
     for c in c0..c1 {
         let lc = c - c0;
-        let gas = w.gas.cell_mut(c);
-        let mut imps: Vec<&mut [Vel<D>]> = w.imp.iter_mut().map(|o| o.cell_mut(c)).collect();
+        let mut gas = w.gas.cell_mut(c);
+        let mut imps: Vec<Columns<'_, D>> = w.imp.iter_mut().map(|o| o.cell_mut(c)).collect();
         let mut rng = stream(ctx.seed, ctx.step, c as u64, PURPOSE_CELL);
         let mut out = CellOut::default();
         out0.iter_mut().for_each(|o| *o = CellOut::default());
@@ -914,7 +915,7 @@ fn process_block<const D: usize>(
         if ctx.sample_now {
             let o = lc * ns * is..(lc + 1) * ns * is;
             add_samples(
-                gas,
+                &gas,
                 &imps,
                 &mut w.mon_gas[lc * gs..(lc + 1) * gs],
                 &mut w.mon_imp[o.clone()],
@@ -941,15 +942,15 @@ fn process_block<const D: usize>(
                 0.0
             };
             let x = xi2.max(0.0) * ctx.params.dt;
-            out.injected = kick_gas(gas, x, &mut rng);
+            out.injected = kick_gas_set(&mut gas, x, &mut rng);
             for (k, v) in imps.iter_mut().enumerate() {
-                inj0[k] = kick_test(v, x, species[k].mass, &mut rng);
+                inj0[k] = kick_test_set(v, x, species[k].mass, &mut rng);
             }
         }
         collide_cell(
             &ctx.params,
             species,
-            gas,
+            &mut gas,
             &mut imps,
             &mut w.gmax[lc],
             &mut w.gmax0[lc * ns..(lc + 1) * ns],
@@ -959,10 +960,10 @@ fn process_block<const D: usize>(
         );
         if ctx.case_i {
             let e = ctx.eps;
-            w.ema_n[lc] += e * (gas.len() as f64 - w.ema_n[lc]);
+            w.ema_n[lc] += e * (gas.count() as f64 - w.ema_n[lc]);
             w.ema_diss[lc] += e * (out.dissipated - w.ema_diss[lc]);
             if ctx.xi == XiSource::Theory {
-                w.ema_e[lc] += e * (thermal_energy(gas) - w.ema_e[lc]);
+                w.ema_e[lc] += e * (thermal_energy(&gas) - w.ema_e[lc]);
             }
         }
         let add_rates = |r: &mut [f64]| {
@@ -982,7 +983,7 @@ fn process_block<const D: usize>(
         if ctx.sample_now {
             let o = lc * ns * is..(lc + 1) * ns * is;
             add_samples(
-                gas,
+                &gas,
                 &imps,
                 &mut w.mon_gas[lc * gs..(lc + 1) * gs],
                 &mut w.mon_imp[o.clone()],
@@ -1006,8 +1007,8 @@ fn process_block<const D: usize>(
 /// Add the moments of a cell's gas and impurities to the monitor sums and,
 /// when sampling, to the block sums.
 fn add_samples<const D: usize>(
-    gas: &[Vel<D>],
-    imps: &[&mut [Vel<D>]],
+    gas: &Columns<'_, D>,
+    imps: &[Columns<'_, D>],
     mon_gas: &mut [f64],
     mon_imp: &mut [f64],
     smp: Option<(&mut [f64], &mut [f64])>,

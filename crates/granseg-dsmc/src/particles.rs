@@ -1,5 +1,6 @@
-//! Particles in structure-of-arrays form (positions `y`, velocities
-//! `[f64; D]`), stored by cell *in place*: cell `c` owns a fixed region of
+//! Particles in structure-of-arrays form (positions `y` and each velocity
+//! component in its own single-precision column, so that the free flight
+//! reads `y` and `v_y` contiguously and vectorises), stored by cell *in place*: cell `c` owns a fixed region of
 //! slots with some slack, its particles fill the first `count[c]` of them.
 //!
 //! After a free flight only the particles that changed cell (about
@@ -18,6 +19,7 @@ use rand::RngExt;
 use rand_distr::StandardNormal;
 use rayon::prelude::*;
 
+use crate::collide::Columns;
 use crate::config::WallKind;
 
 /// A wall as the free flight sees it.
@@ -211,8 +213,8 @@ fn capacity(n: usize) -> usize {
 pub(crate) struct Particles<const D: usize> {
     /// Positions of the slots.
     y: Vec<Real>,
-    /// Velocities of the slots.
-    v: Vec<Vel<D>>,
+    /// Velocities of the slots, one column per component (`v[k][slot]`).
+    v: [Vec<Real>; D],
     /// Cell `c` owns slots `base[c]..base[c+1]`.
     base: Vec<usize>,
     /// Used slots per cell (holes included between a free flight and [`Self::fill`]).
@@ -244,7 +246,7 @@ pub(crate) struct BlockView<'a, const D: usize> {
     c1: usize,
     slot0: usize,
     y: &'a mut [Real],
-    v: &'a mut [Vel<D>],
+    v: [&'a mut [Real]; D],
     base: &'a [usize],
     count: &'a mut [u32],
     holes: &'a mut Vec<u32>,
@@ -288,12 +290,14 @@ impl<const D: usize> Particles<D> {
         let base = layout(&count, &count);
         let total = base[nc];
         let mut ys: Vec<Real> = vec![0.0; total];
-        let mut vs: Vec<Vel<D>> = vec![[0.0; D]; total];
+        let mut vs: [Vec<Real>; D] = std::array::from_fn(|_| vec![0.0; total]);
         for c in 0..nc {
             let m = off[c + 1] - off[c];
             for k in 0..m {
                 ys[base[c] + k] = y[off[c] + k] as Real;
-                vs[base[c] + k] = v[off[c] + k].map(|x| x as Real);
+                for (col, x) in vs.iter_mut().zip(v[off[c] + k]) {
+                    col[base[c] + k] = x as Real;
+                }
             }
         }
         Particles {
@@ -318,10 +322,12 @@ impl<const D: usize> Particles<D> {
         self.n
     }
 
-    /// Velocities of the particles of cell `c` (only meaningful when no
+    /// Velocities of the particles of cell `c` (a copy; only meaningful when no
     /// arrivals are pending, i.e. before the first free flight or after [`Self::fill`]).
-    pub fn cell_velocities(&self, c: usize) -> &[Vel<D>] {
-        &self.v[self.base[c]..self.base[c] + self.count[c] as usize]
+    pub fn cell_velocities(&self, c: usize) -> Vec<[f64; D]> {
+        (self.base[c]..self.base[c] + self.count[c] as usize)
+            .map(|i| std::array::from_fn(|k| self.v[k][i] as f64))
+            .collect()
     }
 
     /// Bytes held by the arrays (capacity).
@@ -341,8 +347,9 @@ impl<const D: usize> Particles<D> {
             .chain(&self.arrivals_next)
             .map(|a| a.capacity() * 4)
             .sum();
-        self.y.capacity() * 8
-            + self.v.capacity() * 8 * D
+        let real = std::mem::size_of::<Real>();
+        self.y.capacity() * real
+            + self.v.iter().map(|c| c.capacity() * real).sum::<usize>()
             + self.base.capacity() * 8
             + self.count.capacity() * 4
             + self.hole_rng.capacity() * 8
@@ -356,7 +363,14 @@ impl<const D: usize> Particles<D> {
     pub fn blocks_mut(&mut self, grid: &Grid) -> Vec<BlockView<'_, D>> {
         let bounds: Vec<usize> = grid.block_start.iter().map(|&c| self.base[c]).collect();
         let ys = split_at_bounds(&mut self.y, &bounds);
-        let vs = split_at_bounds(&mut self.v, &bounds);
+        let mut cols: Vec<_> = self
+            .v
+            .iter_mut()
+            .map(|c| split_at_bounds(c, &bounds).into_iter())
+            .collect();
+        let vs = (0..grid.blocks()).map(|_| -> [&mut [Real]; D] {
+            std::array::from_fn(|k| cols[k].next().expect("one column slice per block"))
+        });
         let counts = split_at_bounds(&mut self.count, &grid.block_start);
         let hr = split_at_bounds(&mut self.hole_rng, &grid.block_start);
         let base = &self.base[..];
@@ -464,11 +478,13 @@ impl<const D: usize> Particles<D> {
         let base = layout(fin, &need);
         let total = base[fin.len()];
         let mut ys: Vec<Real> = vec![0.0; total];
-        let mut vs: Vec<Vel<D>> = vec![[0.0; D]; total];
+        let mut vs: [Vec<Real>; D] = std::array::from_fn(|_| vec![0.0; total]);
         for c in 0..fin.len() {
             let (o, m) = (self.base[c], self.count[c] as usize);
             ys[base[c]..base[c] + m].copy_from_slice(&self.y[o..o + m]);
-            vs[base[c]..base[c] + m].copy_from_slice(&self.v[o..o + m]);
+            for (new, old) in vs.iter_mut().zip(&self.v) {
+                new[base[c]..base[c] + m].copy_from_slice(&old[o..o + m]);
+            }
         }
         self.y = ys;
         self.v = vs;
@@ -486,7 +502,7 @@ impl<const D: usize> Particles<D> {
         for c in 0..grid.cells {
             let r = p.base[c]..p.base[c] + p.count[c] as usize;
             y.extend(p.y[r.clone()].iter().map(|&x| x as f64));
-            v.extend(p.v[r].iter().map(|w| w.map(|x| x as f64)));
+            v.extend(r.map(|i| -> [f64; D] { std::array::from_fn(|k| p.v[k][i] as f64) }));
             off.push(y.len());
         }
         (y, v, off)
@@ -513,7 +529,7 @@ impl<const D: usize> BlockView<'_, D> {
     pub fn fill(&mut self) {
         self.touch();
         let (c0, slot0, b) = (self.c0, self.slot0, self.b);
-        let (y, v, base) = (&mut *self.y, &mut *self.v, self.base);
+        let (y, v, base) = (&mut *self.y, &mut self.v, self.base);
         let (count, holes, hole_rng) = (&mut *self.count, &self.holes[..], &mut *self.hole_rng);
         let mut cur: Vec<u32> = hole_rng.iter().map(|r| r[0]).collect();
         for src in self.prev {
@@ -531,7 +547,9 @@ impl<const D: usize> BlockView<'_, D> {
                 };
                 let i = base[c] - slot0 + s as usize;
                 y[i] = e.y;
-                v[i] = e.v;
+                for (col, x) in v.iter_mut().zip(e.v) {
+                    col[i] = x;
+                }
             }
         }
         for lc in 0..hole_rng.len() {
@@ -549,7 +567,9 @@ impl<const D: usize> BlockView<'_, D> {
                 }
                 let (from, to) = (b0 + n - 1, b0 + holes[lo] as usize);
                 y[to] = y[from];
-                v[to] = v[from];
+                for col in v.iter_mut() {
+                    col[to] = col[from];
+                }
                 n -= 1;
                 lo += 1;
             }
@@ -569,11 +589,10 @@ impl<const D: usize> BlockView<'_, D> {
             for x in self.y[s0..s0 + n].iter().step_by(64 / size_of::<Real>()) {
                 acc += *x as f64;
             }
-            for x in self.v[s0..s0 + n]
-                .iter()
-                .step_by((64 / size_of::<Vel<D>>()).max(1))
-            {
-                acc += x[0] as f64;
+            for col in &self.v {
+                for x in col[s0..s0 + n].iter().step_by(64 / size_of::<Real>()) {
+                    acc += *x as f64;
+                }
             }
         }
         std::hint::black_box(acc);
@@ -581,9 +600,13 @@ impl<const D: usize> BlockView<'_, D> {
 
     /// Velocities of the particles of cell `c` (a cell of this block).
     #[inline]
-    pub fn cell_mut(&mut self, c: usize) -> &mut [Vel<D>] {
+    pub fn cell_mut(&mut self, c: usize) -> Columns<'_, D> {
         let s = self.base[c] - self.slot0;
-        &mut self.v[s..s + self.count[c - self.c0] as usize]
+        let n = self.count[c - self.c0] as usize;
+        let mut it = self.v.iter_mut();
+        Columns {
+            v: std::array::from_fn(|_| &mut it.next().expect("D columns")[s..s + n]),
+        }
     }
 
     /// Free flight over `dt` of the particles of this block; the leavers
@@ -614,7 +637,6 @@ impl<const D: usize> BlockView<'_, D> {
             let s0 = self.base[c] - self.slot0;
             let n = self.count[lc] as usize;
             let ys = &mut self.y[s0..s0 + n];
-            let vs = &mut self.v[s0..s0 + n];
             // the particle stays iff lo <= (y + h/2)/dy < hi, i.e. cell_of(y) == c
             let lo = if c == 0 { f64::NEG_INFINITY } else { c as f64 };
             let hi = if c == last {
@@ -627,30 +649,41 @@ impl<const D: usize> BlockView<'_, D> {
             //    its position here and is flagged with bit 2 (WALL_FLAG)
             flags.clear();
             flags.resize(n, 0);
-            let mut wall = false;
-            for ((yi, vi), f) in ys.iter_mut().zip(vs.iter()).zip(flags.iter_mut()) {
-                let yn = *yi as f64 + vi[1] as f64 * dt;
-                let inside = yn <= half_h && yn >= -half_h;
-                wall |= !inside;
-                let yr = if inside { yn as Real } else { *yi };
-                *yi = yr;
+            let vy = &self.v[1][s0..s0 + n];
+            let fl = &mut flags[..n];
+            let mut wall = 0u8;
+            // `&` rather than `&&` and indices into slices of one length:
+            // no branches, so the loop vectorises
+            for i in 0..n {
+                let y0 = ys[i];
+                let yn = y0 as f64 + vy[i] as f64 * dt;
+                let inside = (yn <= half_h) & (yn >= -half_h);
+                let yr = if inside { yn as Real } else { y0 };
+                ys[i] = yr;
                 // the cell of the stored (rounded) position
                 let t = (yr as f64 + half_h) * inv_dy;
-                *f = (!(t >= lo && t < hi) as u8) | ((!inside as u8) << 1);
+                let out = (!inside) as u8;
+                wall |= out;
+                fl[i] = (!((t >= lo) & (t < hi)) as u8) | (out << 1);
             }
+            let wall = wall != 0;
             // 2. the wall hits, in slot order (the re-emission stream is drawn in
             //    the same order as a single loop would draw it). Only the flagged
             //    particles: the others have already moved in pass 1, and moving
             //    them again would fly a particle near a wall twice in one step.
             if wall {
-                for ((yi, vi), f) in ys.iter_mut().zip(vs.iter_mut()).zip(flags.iter_mut()) {
+                for (s, (yi, f)) in ys.iter_mut().zip(flags.iter_mut()).enumerate() {
                     if *f & WALL_FLAG == 0 {
                         continue;
                     }
-                    let (mut y, mut v) = (*yi as f64, vi.map(|x| x as f64));
+                    let i = s0 + s;
+                    let mut y = *yi as f64;
+                    let mut v: [f64; D] = std::array::from_fn(|k| self.v[k][i] as f64);
                     hits +=
                         wall_flight(&mut y, &mut v, dt, half_h, walls, mass, &mut rng, key) as u64;
-                    *vi = v.map(|x| x as Real);
+                    for (col, x) in self.v.iter_mut().zip(v) {
+                        col[i] = x as Real;
+                    }
                     *yi = y as Real;
                     let t = (*yi as f64 + half_h) * inv_dy;
                     *f = !(t >= lo && t < hi) as u8;
@@ -671,7 +704,7 @@ impl<const D: usize> BlockView<'_, D> {
                 let cn = (((yi as f64 + half_h) * inv_dy) as usize).min(last);
                 let e = Leaver {
                     y: yi,
-                    v: self.v[i],
+                    v: std::array::from_fn(|k| self.v[k][i]),
                     cell: cn as u32,
                 };
                 if cn >= self.c0 && cn < self.c1 {
@@ -710,7 +743,9 @@ impl<const D: usize> BlockView<'_, D> {
             };
             let i = self.base[c] - slot0 + s as usize;
             self.y[i] = e.y;
-            self.v[i] = e.v;
+            for (col, x) in self.v.iter_mut().zip(e.v) {
+                col[i] = x;
+            }
         }
         self.stage.clear();
         for (r, &k) in self.hole_rng.iter_mut().zip(&cur) {

@@ -1,7 +1,7 @@
 //! Per-cell accumulators of moments and rates, and their conversion into the
 //! profile fields of [`granseg_analysis::profile::field`].
 
-use crate::collide::Velocity;
+use crate::collide::Velocities;
 use granseg_analysis::profile::{BlockProfile, field};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -68,10 +68,10 @@ impl Sums {
 
 /// Add the moments of gas velocities `v` to `s` (length `gas_stride(D)`).
 #[inline]
-pub(crate) fn add_gas_moments<const D: usize, V: Velocity<D>>(v: &[V], s: &mut [f64]) {
+pub(crate) fn add_gas_moments<const D: usize, S: Velocities<D> + ?Sized>(v: &S, s: &mut [f64]) {
     let mut acc = [0.0f64; 16];
-    for vi in v {
-        let vi = vi.get();
+    for i in 0..v.count() {
+        let vi = v.at(i);
         let mut v2 = 0.0;
         for k in 0..D {
             acc[1 + k] += vi[k];
@@ -84,7 +84,7 @@ pub(crate) fn add_gas_moments<const D: usize, V: Velocity<D>>(v: &[V], s: &mut [
         }
         acc[3 * D] += v2 * vi[1];
     }
-    acc[0] = v.len() as f64;
+    acc[0] = v.count() as f64;
     for (a, b) in s.iter_mut().zip(acc.iter()) {
         *a += b;
     }
@@ -92,10 +92,10 @@ pub(crate) fn add_gas_moments<const D: usize, V: Velocity<D>>(v: &[V], s: &mut [
 
 /// Add the moments of impurity velocities `v` to `s` (length `imp_stride(D)`).
 #[inline]
-pub(crate) fn add_imp_moments<const D: usize, V: Velocity<D>>(v: &[V], s: &mut [f64]) {
+pub(crate) fn add_imp_moments<const D: usize, S: Velocities<D> + ?Sized>(v: &S, s: &mut [f64]) {
     let mut acc = [0.0f64; 8];
-    for vi in v {
-        let vi = vi.get();
+    for i in 0..v.count() {
+        let vi = v.at(i);
         let mut v2 = 0.0;
         for k in 0..D {
             acc[1 + k] += vi[k];
@@ -103,7 +103,7 @@ pub(crate) fn add_imp_moments<const D: usize, V: Velocity<D>>(v: &[V], s: &mut [
         }
         acc[1 + D] += v2;
     }
-    acc[0] = v.len() as f64;
+    acc[0] = v.count() as f64;
     for (a, b) in s.iter_mut().zip(acc.iter()) {
         *a += b;
     }
