@@ -357,19 +357,73 @@ pub fn gas_kinetic_heat_coefficients(
     Ok((modes.b_t[1] / f, modes.b_n[1] / f))
 }
 
-/// Tracer diffusion coefficients and `Lambda` of the Enskog-Lorentz impurity at volume fraction
-/// `phi`, with a given temperature ratio (`chi`, `d ln chi/d ln phi`) - for example
-/// [`temperature_ratio_white_noise_state`] (Case I) or a Case II `chi_II` with its derivative.
+/// The projected first-order Enskog-Lorentz problem at one state and its solution, piece by
+/// piece, for independent checks (`tests/enskog_tracer_residual.rs`: Monte Carlo of the
+/// non-local kinetic equation itself).
 ///
-/// Errors: `phi` outside `(0, 0.5)` (spheres) / `(0, 0.65)` (disks), named; invalid mechanics or
-/// `chi`; a singular collision matrix ([`TheoryError::NoSolution`]).
-pub fn diffusion_coefficients_with_ratio(
+/// Index `[k]` is the gradient: `k = 0` `grad ln n0`, `1` `grad ln n`, `2` `grad ln T`; index
+/// `[i]` the test function `psi_i = V0 P_i(c0^2)` (`i = 0, 1, 2`, also rows outside the trial
+/// space `i >= n_impurity`, where the Galerkin residual need not vanish). Per unit `n0` and per
+/// unit gradient, the `y` component of `int psi_i (...)` for gradients along `y`, units
+/// `m = sigma = T = 1`. The equation solved (module doc) is, for `i < n_impurity`,
+/// `kinetic + fokker_planck + lorentz + nonlocal + thermal_force = 0`, with
+/// `kinetic = S^kin_i = -int psi_i [V0.grad + (grad p/rho).d_V0] f0^(0)/n0`,
+/// `fokker_planck = (xi^2/2) int psi_i Lap_V0 f0^(1)/n0`,
+/// `lorentz = g0 int psi_i J_BL[f0^(1), f^(0)]/n0 = -K0 sum_j L_ij A_j`,
+/// `nonlocal = NL_i` (gradients of the partner's `f^(0)` at `r + sigma_bar s` and of `g0` at the
+/// midpoint) and `thermal_force = g0 int psi_i J_BL[f0^(0), f^(1)]/n0 = K0 sum_j T_ij B_j`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FirstOrderSolution {
+    /// Dense-gas state (contact values, EOS).
+    pub gas: DenseGas,
+    /// Temperature ratio and its density derivative.
+    pub ratio: TemperatureRatio,
+    /// `x = chi/mu` (impurity variance per component, `T = 1`).
+    pub x: f64,
+    /// Gas cumulant `a2` (independent of `phi` for the white-noise heated Enskog gas).
+    pub a2: f64,
+    /// Impurity cumulant `a0(chi)`.
+    pub a0: f64,
+    /// `d a0/d chi` (central difference).
+    pub da0_dchi: f64,
+    /// Cumulant of the impurity trial weight `w = 1 + aw S2(c0^2)` (`a0` at the modified level, else 0).
+    pub impurity_weight_cumulant: f64,
+    /// Cumulant of the gas trial weight `w_g = 1 + ag S2(c^2)` (`a2` at the modified level, else 0).
+    pub gas_weight_cumulant: f64,
+    /// Noise covariance `xi^2 = T zeta/m` (Enskog cooling rate of the gas, absolute units).
+    pub xi2: f64,
+    /// Number of impurity polynomials (trial functions `w P_j(c0^2) V0`, `j < n_impurity`).
+    pub n_impurity: usize,
+    /// `A[k][j]`: `f0^(1) = n0 phi0 w sum_j P_j(c0^2) V0.A_j`, `A_j = sum_k A[k][j] grad_k`.
+    pub a: [[f64; 3]; 3],
+    /// `B[k'][j]`, `k' = 0` `grad ln n`, `1` `grad ln T`: the gas's
+    /// `f^(1) = n phi w_g sum_j P_j(c^2) V.B_j` (the `j = 0` entry carries the `kappa` shift).
+    pub b: [[f64; 3]; 2],
+    /// `S^kin[k][i]`.
+    pub kinetic: [[f64; 3]; 3],
+    /// Fokker-Planck term `[k][i]`.
+    pub fokker_planck: [[f64; 3]; 3],
+    /// Local Lorentz term `[k][i]`.
+    pub lorentz: [[f64; 3]; 3],
+    /// Non-local source `NL[k][i]`.
+    pub nonlocal: [[f64; 3]; 3],
+    /// Thermal force `[k][i]`.
+    pub thermal_force: [[f64; 3]; 3],
+    /// Raw mass-flux coefficients `(J_n0, J_n, J_T)` (as [`EnskogTracerDiffusion::mass_flux`]).
+    pub mass_flux: [f64; 3],
+}
+
+/// The first-order problem and its solution at one state ([`FirstOrderSolution`]), with a given
+/// temperature ratio; [`diffusion_coefficients_with_ratio`] is built on it.
+///
+/// Errors: as [`diffusion_coefficients_with_ratio`].
+pub fn first_order_solution(
     mech: &Mechanics,
     phi: f64,
     ratio: TemperatureRatio,
     level: impl Into<EnskogSonine>,
     cumulants: CumulantCorrection,
-) -> Result<EnskogTracerDiffusion> {
+) -> Result<FirstOrderSolution> {
     mech.validate()?;
     if !(ratio.chi.is_finite() && ratio.chi > 0.0) {
         return Err(CoreError::out_of_range("chi", ratio.chi, "finite and > 0").into());
@@ -423,41 +477,100 @@ pub fn diffusion_coefficients_with_ratio(
     let df = d.f();
     let lchi = ratio.dlnchi_dlnphi;
     let nsz = level.n_impurity();
-    let mut m = vec![vec![0.0; nsz]; nsz];
-    let (mut r0, mut rn, mut rt) = (vec![0.0; nsz], vec![0.0; nsz], vec![0.0; nsz]);
-    for i in 0..nsz {
-        for j in 0..nsz {
-            m[i][j] = k0 * eff.l[i][j] - 0.5 * s.xi2 * eff.fp[i][j];
-        }
+    let mut kin = [[0.0; 3]; 3];
+    let mut nl = [[0.0; 3]; 3];
+    let mut tfs = [[0.0; 3]; 3];
+    for i in 0..3 {
         let mn = km.m_n[i][0] + a0 * km.m_n[i][1];
         let mt = km.m_t[i][0] + a0 * km.m_t[i][1];
         let dv = km.div[i][0] + a0 * km.div[i][1];
         let nn = e.nonlocal_n[i][0] + a0 * e.nonlocal_n[i][1] + a2 * e.nonlocal_n[i][2];
         let nt = e.nonlocal_t[i][0] + a0 * e.nonlocal_t[i][1] + a2 * e.nonlocal_t[i][2];
         let tf = |b: &[f64; 3]| (0..3).map(|j| eff.t[i][j] * b[j]).sum::<f64>();
-        r0[i] = -x * mn / df;
-        rn[i] = -(x * mt * lchi + x * km.m_n[i][1] * da0_dchi * chi * lchi
+        kin[0][i] = -x * mn / df;
+        kin[1][i] = -(x * mt * lchi + x * km.m_n[i][1] * da0_dchi * chi * lchi
             - (ds.p_star + ds.phi_dp_star) * dv)
-            / df
-            + sbar * k0 * nn * (1.0 + 0.5 * ds.dlng0)
-            + k0 * tf(&gas.b_n);
-        rt[i] = -(x * mt - ds.p_star * dv) / df + sbar * k0 * nt + k0 * tf(&gas.b_t);
+            / df;
+        kin[2][i] = -(x * mt - ds.p_star * dv) / df;
+        nl[1][i] = sbar * k0 * nn * (1.0 + 0.5 * ds.dlng0);
+        nl[2][i] = sbar * k0 * nt;
+        tfs[1][i] = k0 * tf(&gas.b_n);
+        tfs[2][i] = k0 * tf(&gas.b_t);
     }
-    let flux = |a: Vec<f64>| imp.mu * x * (0..nsz).map(|j| a[j] * eff.flux[j]).sum::<f64>();
-    let j_n0 = flux(solve(m.clone(), r0).ok_or_else(singular)?);
-    let j_n = flux(solve(m.clone(), rn).ok_or_else(singular)?);
-    let j_t = flux(solve(m, rt).ok_or_else(singular)?);
+    let mut m = vec![vec![0.0; nsz]; nsz];
+    for i in 0..nsz {
+        for j in 0..nsz {
+            m[i][j] = k0 * eff.l[i][j] - 0.5 * s.xi2 * eff.fp[i][j];
+        }
+    }
+    let mut a = [[0.0; 3]; 3];
+    for k in 0..3 {
+        let rhs: Vec<f64> = (0..nsz).map(|i| kin[k][i] + nl[k][i] + tfs[k][i]).collect();
+        let sol = solve(m.clone(), rhs).ok_or_else(singular)?;
+        a[k][..nsz].copy_from_slice(&sol);
+    }
+    let mut lor = [[0.0; 3]; 3];
+    let mut fpt = [[0.0; 3]; 3];
+    for k in 0..3 {
+        for i in 0..3 {
+            lor[k][i] = -(0..nsz).map(|j| k0 * eff.l[i][j] * a[k][j]).sum::<f64>();
+            fpt[k][i] = (0..nsz)
+                .map(|j| 0.5 * s.xi2 * eff.fp[i][j] * a[k][j])
+                .sum::<f64>();
+        }
+    }
+    let flux = |k: usize| imp.mu * x * (0..nsz).map(|j| a[k][j] * eff.flux[j]).sum::<f64>();
+    Ok(FirstOrderSolution {
+        gas: *ds,
+        ratio,
+        x,
+        a2,
+        a0,
+        da0_dchi,
+        impurity_weight_cumulant: aw,
+        gas_weight_cumulant: ag,
+        xi2: s.xi2,
+        n_impurity: nsz,
+        a,
+        b: [gas.b_n, gas.b_t],
+        kinetic: kin,
+        fokker_planck: fpt,
+        lorentz: lor,
+        nonlocal: nl,
+        thermal_force: tfs,
+        mass_flux: [flux(0), flux(1), flux(2)],
+    })
+}
+
+/// Tracer diffusion coefficients and `Lambda` of the Enskog-Lorentz impurity at volume fraction
+/// `phi`, with a given temperature ratio (`chi`, `d ln chi/d ln phi`) - for example
+/// [`temperature_ratio_white_noise_state`] (Case I) or a Case II `chi_II` with its derivative.
+///
+/// Errors: `phi` outside `(0, 0.5)` (spheres) / `(0, 0.65)` (disks), named; invalid mechanics or
+/// `chi`; a singular collision matrix ([`TheoryError::NoSolution`]).
+pub fn diffusion_coefficients_with_ratio(
+    mech: &Mechanics,
+    phi: f64,
+    ratio: TemperatureRatio,
+    level: impl Into<EnskogSonine>,
+    cumulants: CumulantCorrection,
+) -> Result<EnskogTracerDiffusion> {
+    let sol = first_order_solution(mech, phi, ratio, level, cumulants)?;
+    let d = mech.d;
+    let imp = mech.impurity;
+    let ds = &sol.gas;
+    let [j_n0, j_n, j_t] = sol.mass_flux;
     // grad ln n = r (grad ln p - grad ln T), r = p*/(p* + phi dp*/dphi)
     let r = ds.p_star / (ds.p_star + ds.phi_dp_star);
-    let nu = s.n * ds.p_star / eta0(d, 1.0, 1.0, 1.0);
+    let nu = number_density(d, phi) * ds.p_star / eta0(d, 1.0, 1.0, 1.0);
     let d0 = -nu * j_n0 / imp.mu;
     let dp = -nu * (j_n0 + j_n) * r / imp.mu;
     let dt = -nu * (j_t - r * (j_n0 + j_n)) / imp.mu;
     let out = EnskogTracerDiffusion {
         gas: *ds,
         ratio,
-        a2,
-        a0,
+        a2: sol.a2,
+        a0: sol.a0,
         mass_flux: [j_n0, j_n, j_t],
         d0,
         dp,
@@ -467,7 +580,13 @@ pub fn diffusion_coefficients_with_ratio(
     if out.lambda.is_finite() {
         Ok(out)
     } else {
-        Err(singular())
+        Err(TheoryError::NoSolution {
+            what: "Enskog-Lorentz first-order solution".into(),
+            reason: format!(
+                "Lambda not finite (alpha = {}, alpha0 = {}, mu = {}, omega = {}, phi = {phi}, chi = {})",
+                mech.alpha, imp.alpha0, imp.mu, imp.omega, ratio.chi
+            ),
+        })
     }
 }
 
