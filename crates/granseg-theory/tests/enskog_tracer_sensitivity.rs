@@ -95,3 +95,40 @@ fn marginal_mu_against_phi_table() {
         println!("{line}");
     }
 }
+
+/// Where `Lambda` comes from: with `j0 = 0` and uniform `p`,
+/// `Lambda = [J_T - r (J_n0 + J_n)]/J_n0`; each `J` is split by source (kinetic, non-local,
+/// thermal force), so `Lambda = -r + sum_q [J_T,q - r J_n,q]/J_n0`.
+#[test]
+#[ignore = "diagnostic table"]
+fn lambda_by_source_table() {
+    use granseg_theory::diffusion::enskog::first_order_solution;
+    let d = Dimension::new(3).unwrap();
+    for phi in [1e-6, 0.05, 0.1] {
+        for (omega, mu) in [(0.5, 0.864), (1.0, 2.0), (2.0, 1.44), (2.0, 1.859)] {
+            let mech = Mechanics {
+                d,
+                alpha: 0.8,
+                impurity: Impurity {
+                    mu,
+                    omega,
+                    alpha0: 0.8,
+                },
+            };
+            let ratio = temperature_ratio_white_noise_state(&mech, phi, FS).unwrap();
+            let lv = EnskogSonine::ALL[2];
+            let s = first_order_solution(&mech, phi, ratio, lv, FS).unwrap();
+            let r = s.gas.p_star / (s.gas.p_star + s.gas.phi_dp_star);
+            let jn0 = s.mass_flux[0];
+            let part = |q: usize| (s.mass_flux_parts[2][q] - r * s.mass_flux_parts[1][q]) / jn0;
+            let total = -r + part(0) + part(1) + part(2);
+            println!(
+                "phi={phi} omega={omega} mu={mu} Second: Lambda={total:+.4} = -r ({:+.4}) + kinetic {:+.4} + non-local {:+.4} + thermal force {:+.4}",
+                -r,
+                part(0),
+                part(1),
+                part(2)
+            );
+        }
+    }
+}

@@ -411,6 +411,10 @@ pub struct FirstOrderSolution {
     pub thermal_force: [[f64; 3]; 3],
     /// Raw mass-flux coefficients `(J_n0, J_n, J_T)` (as [`EnskogTracerDiffusion::mass_flux`]).
     pub mass_flux: [f64; 3],
+    /// `mass_flux` split by source, `[k][q]`: the part of `J_k` driven by the kinetic source
+    /// (`q = 0`), the non-local source (`1`) and the thermal force (`2`); the parts add up to
+    /// `mass_flux[k]` (the system is linear).
+    pub mass_flux_parts: [[f64; 3]; 3],
 }
 
 /// The first-order problem and its solution at one state ([`FirstOrderSolution`]), with a given
@@ -520,6 +524,13 @@ pub fn first_order_solution(
         }
     }
     let flux = |k: usize| imp.mu * x * (0..nsz).map(|j| a[k][j] * eff.flux[j]).sum::<f64>();
+    let mut parts = [[0.0; 3]; 3];
+    for k in 0..3 {
+        for (q, src) in [&kin, &nl, &tfs].into_iter().enumerate() {
+            let sol = solve(m.clone(), src[k][..nsz].to_vec()).ok_or_else(singular)?;
+            parts[k][q] = imp.mu * x * (0..nsz).map(|j| sol[j] * eff.flux[j]).sum::<f64>();
+        }
+    }
     Ok(FirstOrderSolution {
         gas: *ds,
         ratio,
@@ -539,6 +550,7 @@ pub fn first_order_solution(
         nonlocal: nl,
         thermal_force: tfs,
         mass_flux: [flux(0), flux(1), flux(2)],
+        mass_flux_parts: parts,
     })
 }
 
