@@ -132,3 +132,29 @@ fn lambda_by_source_table() {
         }
     }
 }
+
+/// The gas heat-flux coefficients behind the thermal force (kinetic parts live in `f^(1)`), and
+/// the effective conductivities at uniform pressure (`grad ln n = -r grad ln T`):
+/// `q = -lambda0 (lambda* - r mu*) dT/dy` (total), kinetic part `lambda_k* - r mu_k*`.
+#[test]
+#[ignore = "diagnostic table"]
+fn gas_heat_flux_table() {
+    use granseg_theory::gas::enskog_transport::ns_transport;
+    let d = Dimension::new(3).unwrap();
+    for phi in [1e-6, 0.05, 0.1, 0.15] {
+        let t = ns_transport(d, 0.8, phi, FS).unwrap();
+        let dg = granseg_theory::diffusion::enskog::DenseGas::new(d, 0.8, phi, 1.0).unwrap();
+        let r = dg.p_star / (dg.p_star + dg.phi_dp_star);
+        println!(
+            "phi={phi}: p*={:.5} r={r:.5} lambda_k*={:.5} mu_k*={:.5} lambda*={:.5} mu*={:.5} \
+             kinetic (lambda_k*-r mu_k*)={:.5} total (lambda*-r mu*)={:.5}",
+            t.p_star,
+            t.lambda_k,
+            t.mu_k,
+            t.lambda,
+            t.mu,
+            t.lambda_k - r * t.mu_k,
+            t.lambda - r * t.mu
+        );
+    }
+}
