@@ -12,10 +12,11 @@
 //! One step of length `dt`:
 //! 1. free flight (walls as in the Boltzmann engine, or periodic in y with
 //!    [`EnskogOptions::periodic`]), counting sort by cell;
-//! 2. cell by cell (sequentially, random stream `(seed, step, cell, 1)`, so the
-//!    result never depends on the number of threads): Case I kicks, then
-//!    gas-gas and impurity-gas candidates interleaved in time (one merged
-//!    majorant Poisson process). A candidate picks a particle `i` of the cell
+//! 2. Case I kicks of every cell, then cell by cell (sequentially, upwards on
+//!    even and downwards on odd steps, random stream `(seed, step, cell, 1)`,
+//!    so the result never depends on the number of threads; the order is
+//!    explained in `dsmc_enskog.md` section 8) gas-gas and impurity-gas
+//!    candidates interleaved in time (one merged majorant Poisson process). A candidate picks a particle `i` of the cell
 //!    and a direction `s` uniform on the unit sphere; the partner `j` is drawn
 //!    from the cell containing `y_i - sigma_ij s_y` (none if that point lies
 //!    beyond a wall). It is accepted with probability
@@ -1021,12 +1022,22 @@ impl<const D: usize> EnskogSlab<D> {
         if sampling && sample_now {
             self.add_moments(gas, imp);
         }
-        for c in 0..cells {
-            let mut rng = stream(self.seed, self.step, c as u64, PURPOSE_CELL);
-            let (g0, g1) = (gas.off[c], gas.off[c + 1]);
-            let n_c = g1 - g0;
-            let mut injected = 0.0;
-            if case_i {
+        // One random stream per cell, `(seed, step, cell, 1)`, used first by the
+        // cell's Case I kicks, then by its collisions.
+        let mut rngs: Vec<Rng> = (0..cells)
+            .map(|c| stream(self.seed, self.step, c as u64, PURPOSE_CELL))
+            .collect();
+        // Case I kicks of EVERY cell before any collision: a candidate of cell
+        // c draws partners from cells c +- sigma/dy, and with kicks interleaved
+        // cell by cell the partners of one side would be kicked and those of the
+        // other not (a spurious temperature step of xi^2 dt across the particle,
+        // felt only by the first particle of a pair: impurities always, gas
+        // particles half the time; an identical impurity then drifts to the hot
+        // wall, `dsmc_enskog.md` section 8).
+        if case_i {
+            for c in 0..cells {
+                let rng = &mut rngs[c];
+                let (g0, g1) = (gas.off[c], gas.off[c + 1]);
                 let en = self.ema_n[c];
                 let xi2 = if en > 0.0 {
                     2.0 * self.ema_diss[c] / (D as f64 * en * dt)
@@ -1034,14 +1045,24 @@ impl<const D: usize> EnskogSlab<D> {
                     0.0
                 };
                 let x = xi2.max(0.0) * dt;
-                injected = kick_gas(&mut gas.v[g0..g1], x, &mut rng);
+                rates[c * rs + 2] += kick_gas(&mut gas.v[g0..g1], x, rng);
                 for (k, p) in imp.iter_mut().enumerate() {
                     let (a, b) = (p.off[c], p.off[c + 1]);
                     rates[c * rs + 5 + 3 * k] +=
-                        kick_test(&mut p.v[a..b], x, species_mass(&self.species, k), &mut rng);
+                        kick_test(&mut p.v[a..b], x, species_mass(&self.species, k), rng);
                 }
             }
-            rates[c * rs + 2] += injected;
+        }
+        // Cells are swept upwards on even steps and downwards on odd ones: the
+        // partners of a candidate in the cells already swept have collided in
+        // this step and the others not, a bias of order (collision rate x dt)
+        // whose direction then alternates and cancels to first order in dt.
+        let upwards = self.step.is_multiple_of(2);
+        for ci in 0..cells {
+            let c = if upwards { ci } else { cells - 1 - ci };
+            let rng = &mut rngs[c];
+            let (g0, g1) = (gas.off[c], gas.off[c + 1]);
+            let n_c = g1 - g0;
             let (gm, gsplit) = (self.gmax[c], gas.split[c]);
             let (n_a, n_b) = (gsplit - g0, g1 - gsplit);
             // candidate rates: [gas interior, gas other, (species k interior, other)...]
@@ -1071,7 +1092,7 @@ impl<const D: usize> EnskogSlab<D> {
                 let mean = total * dt;
                 let ncand = match Poisson::new(mean) {
                     Ok(d) => {
-                        let x: f64 = d.sample(&mut rng);
+                        let x: f64 = d.sample(rng);
                         x as u64
                     }
                     Err(_) => mean.round() as u64,
@@ -1108,13 +1129,13 @@ impl<const D: usize> EnskogSlab<D> {
                             } else if lim * lim >= g2 {
                                 continue;
                             }
-                            let mut s = contact_direction(&g, g2, &mut rng);
+                            let mut s = contact_direction(&g, g2, rng);
                             for x in s.iter_mut() {
                                 *x = -*x;
                             }
                             (i, j, s)
                         } else {
-                            let s: [f64; D] = uniform_direction(&mut rng);
+                            let s: [f64; D] = uniform_direction(rng);
                             let i = gsplit + (((r >> 32) * n_b as u64) >> 32) as usize;
                             let yi = gas.y[i];
                             let Some(cj) = self.cell_at(yi - s[1]) else {
@@ -1195,13 +1216,13 @@ impl<const D: usize> EnskogSlab<D> {
                             } else if lim * lim >= g2 {
                                 continue;
                             }
-                            let mut s = contact_direction(&g, g2, &mut rng);
+                            let mut s = contact_direction(&g, g2, rng);
                             for x in s.iter_mut() {
                                 *x = -*x;
                             }
                             (i, j, s)
                         } else {
-                            let s: [f64; D] = uniform_direction(&mut rng);
+                            let s: [f64; D] = uniform_direction(rng);
                             let i = asp + (((r >> 32) * (a1 - asp) as u64) >> 32) as usize;
                             let yi = p.y[i];
                             let sk = self.sigma0[k];

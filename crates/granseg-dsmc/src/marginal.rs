@@ -109,9 +109,12 @@ pub struct MarginalSpec {
 
 impl MarginalSpec {
     /// The issue-4 state `d = 3`, `alpha = alpha0 = 0.8`, `phi = 0.1`, at
-    /// diameter ratio `omega`, with `T+/T- = 3`, `h = 12` mean free paths,
-    /// 24 cells, `dt = 0.04`, 30000 gas particles and 12000 impurities per
-    /// species, 30 mean free times of transient and 48 blocks of 5.
+    /// diameter ratio `omega`, with `T+/T- = 3`, `h = 12` mean free paths
+    /// (14.1 sigma), at the converged resolution of the Enskog DSMC
+    /// (`docs/derivations/enskog_dsmc_validation.md`: `dt <= 0.02` dilute mean
+    /// free times and cells `<= 0.3 sigma`): 48 cells (0.29 sigma),
+    /// `dt = 0.02`; 30000 gas particles and 12000 impurities per species,
+    /// 30 mean free times of transient and 48 blocks of 5.
     pub fn fig4(omega: f64) -> Self {
         MarginalSpec {
             d: 3,
@@ -123,8 +126,8 @@ impl MarginalSpec {
             h_mean_free_paths: 12.0,
             particles: 30000,
             impurities_per_species: 12000,
-            cells: 24,
-            dt: 0.04,
+            cells: 48,
+            dt: 0.02,
             block_time: 5.0,
             blocks: 48,
             transient: 30.0,
@@ -137,7 +140,18 @@ impl MarginalSpec {
     /// (all with this spec's `omega` and `alpha0`). Validated by
     /// [`crate::enskog::validate`] when the run is built.
     pub fn config(&self, mus: &[f64]) -> Result<DsmcConfig> {
-        if mus.is_empty() {
+        let species: Vec<(f64, f64)> = mus.iter().map(|&mu| (mu, self.omega)).collect();
+        self.config_species(&species)
+    }
+
+    /// The Case I Enskog config with one impurity species per `(mu, omega)` of
+    /// `species` (each with this spec's `alpha0`; the spec's own `omega` is not
+    /// used): impurities are test particles, so species of different size and
+    /// mass share one gas. With `alpha = alpha0 = 1` the measured noise
+    /// vanishes and the slab is elastic Fourier flow. Validated by
+    /// [`crate::enskog::validate`] when the run is built.
+    pub fn config_species(&self, species: &[(f64, f64)]) -> Result<DsmcConfig> {
+        if species.is_empty() {
             return Err(invalid("mus", "[]", "at least one mass ratio"));
         }
         if self.blocks < 4 {
@@ -172,11 +186,11 @@ impl MarginalSpec {
         c.numerics.dt = Some(self.dt);
         c.sampling.block_time = self.block_time;
         c.sampling.blocks = self.blocks;
-        for (k, &mu) in mus.iter().enumerate() {
+        for (k, &(mu, omega)) in species.iter().enumerate() {
             c.impurities.push(ImpuritySpecies {
                 name: Some(format!("mu{k}")),
                 mu,
-                omega: self.omega,
+                omega,
                 alpha0: self.alpha0,
                 particles: self.impurities_per_species,
             });
@@ -253,10 +267,33 @@ pub fn species_lambdas(
 /// transient of `spec.transient` again, then `spec.blocks` blocks; `Lambda` of
 /// each species from [`species_lambdas`].
 pub fn measure_lambdas(spec: &MarginalSpec, mus: &[f64], seed: u64) -> Result<Vec<SpeciesLambda>> {
-    let cfg = spec.config(mus)?;
+    let species: Vec<(f64, f64)> = mus.iter().map(|&mu| (mu, spec.omega)).collect();
+    Ok(measure_fixed_points(spec, &species, seed)?.species)
+}
+
+/// `Lambda` of several `(mu, omega)` species measured in one slab run, and the
+/// run's bulk gas.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FixedPointRun {
+    /// One entry per species, in the order given (`mu` as given; the species'
+    /// `omega` is the caller's).
+    pub species: Vec<SpeciesLambda>,
+    /// The bulk gas of the run ([`bulk_gas`], same window as the fit).
+    pub gas: BulkGas,
+}
+
+/// As [`measure_lambdas`], for species of any `(mu, omega)` in one run
+/// ([`MarginalSpec::config_species`]; tracer limit: one gas for all): gas
+/// transient of `spec.transient`, impurities re-placed on the gas, impurity
+/// transient of `spec.transient`, `spec.blocks` blocks; `Lambda` and `chi`
+/// of each species ([`species_lambdas`]) and the bulk gas ([`bulk_gas`]).
+pub fn measure_fixed_points(
+    spec: &MarginalSpec,
+    species: &[(f64, f64)],
+    seed: u64,
+) -> Result<FixedPointRun> {
+    let cfg = spec.config_species(species)?;
     let mut run = EnskogRun::new(&cfg, EnskogOptions::default(), seed)?;
-    // gas transient, impurities re-placed on the relaxed gas (n0/n uniform),
-    // impurity transient, then sampling
     let steps = (spec.transient * run.derived().mean_free_time / run.derived().dt).round() as u64;
     run.advance(steps);
     run.place_impurities_on_gas();
@@ -266,7 +303,11 @@ pub fn measure_lambdas(spec: &MarginalSpec, mus: &[f64], seed: u64) -> Result<Ve
     } else {
         Dimension::Three
     };
-    species_lambdas(&series, d, mus, spec.wall_margin)
+    let mus: Vec<f64> = species.iter().map(|s| s.0).collect();
+    Ok(FixedPointRun {
+        species: species_lambdas(&series, d, &mus, spec.wall_margin)?,
+        gas: bulk_gas(&series, d, spec.wall_margin)?,
+    })
 }
 
 /// An interval of `mu` holding a sign change of `Lambda`.

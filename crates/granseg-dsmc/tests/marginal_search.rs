@@ -123,6 +123,7 @@ fn identical_impurities_have_zero_lambda() {
     s.impurities_per_species = 3000;
     s.h_mean_free_paths = 8.0;
     s.cells = 16;
+    s.dt = 0.04;
     s.blocks = 10;
     s.block_time = 4.0;
     s.transient = 15.0;
@@ -399,7 +400,7 @@ fn fig4_table() {
             .map(|f| (f * guess * 1000.0).round() / 1000.0)
             .collect();
         let mut spec = fig4_small(omega);
-        // FIG4_RESOLUTION="dt cells" (default 0.04 24)
+        // FIG4_RESOLUTION="dt cells" (default MarginalSpec::fig4: 0.02 48)
         if let Ok(r) = std::env::var("FIG4_RESOLUTION") {
             let x: Vec<f64> = r.split_whitespace().map(|t| t.parse().unwrap()).collect();
             spec.dt = x[0];
