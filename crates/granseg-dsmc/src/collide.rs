@@ -157,6 +157,68 @@ pub(crate) fn contact_direction<const D: usize>(g: &[f64; D], g2: f64, rng: &mut
     }
 }
 
+/// d = 3 hard spheres, the same law as [`contact_direction`] without its
+/// normalisations: returns `h = (s.g) s` for the contact direction
+/// `s = (g_hat - n)/|g_hat - n|`, `n` uniform on the unit sphere (Marsaglia
+/// 1972, both coordinates from one 64-bit draw, 32 bits each).
+///
+/// With `w = g - |g| n`: `|w|^2 = 2 (g^2 - |g| n.g)` and
+/// `s.g = (g^2 - |g| n.g)/|w| = |w|/2`, so `(s.g) s = w/2`: one square root
+/// (`|g|`) and no division, where normalising `g_hat` and `s` costs two square
+/// roots and two divisions in series (`docs/derivations/dsmc_performance.md`).
+/// The collision rule in terms of `h` is [`collide_pair_h`].
+#[inline(always)]
+pub(crate) fn contact_impulse_3d<const D: usize>(g: &[f64; D], g2: f64, rng: &mut Rng) -> [f64; D] {
+    debug_assert_eq!(D, 3);
+    let gn = g2.sqrt();
+    loop {
+        let r = rng.next_u64();
+        let a = (r >> 32) as f64 * (1.0 / (1u64 << 31) as f64) - 1.0;
+        let b = (r & 0xFFFF_FFFF) as f64 * (1.0 / (1u64 << 31) as f64) - 1.0;
+        let r2 = a * a + b * b;
+        if r2 >= 1.0 {
+            continue;
+        }
+        let f = 2.0 * (1.0 - r2).sqrt();
+        let n: [f64; D] = std::array::from_fn(|k| match k {
+            0 => a * f,
+            1 => b * f,
+            _ => 1.0 - 2.0 * r2,
+        });
+        return std::array::from_fn(|k| 0.5 * (g[k] - gn * n[k]));
+    }
+}
+
+/// The inelastic hard-sphere rule of [`granseg_core::collision::collide_pair`]
+/// (`g = v_i - v_j`, unit contact direction `s`) written with `h = (s.g) s`
+/// (from [`contact_impulse_3d`]): `v_i -= m_j (1+alpha)/(m_i+m_j) h`,
+/// `v_j += m_i (1+alpha)/(m_i+m_j) h` (only `v_i` if `update_j` is false, the
+/// test-particle rule of `collide_test_particle`). Returns the energy lost,
+/// `(1-alpha^2) m_i m_j / (2 (m_i+m_j)) |h|^2` (`|h|^2 = (s.g)^2`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn collide_pair_h<const D: usize>(
+    vi: &mut [f64; D],
+    vj: &mut [f64; D],
+    mi: f64,
+    mj: f64,
+    alpha: f64,
+    h: &[f64; D],
+    update_j: bool,
+) -> f64 {
+    let inv_m = 1.0 / (mi + mj);
+    let kick = (1.0 + alpha) * inv_m;
+    let mut h2 = 0.0;
+    for k in 0..D {
+        vi[k] -= mj * kick * h[k];
+        if update_j {
+            vj[k] += mi * kick * h[k];
+        }
+        h2 += h[k] * h[k];
+    }
+    (1.0 - alpha * alpha) * 0.5 * mi * mj * inv_m * h2
+}
+
 /// Mechanical parameters of an impurity species as the kernel needs them.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct SpeciesKernel {
@@ -378,9 +440,14 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
             } else if lim * lim >= g2 {
                 continue;
             }
-            let s = contact_direction(&g, g2, rng);
             let (mut a, mut b) = (vi, vj);
-            out.dissipated += collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &s);
+            out.dissipated += if D == 3 {
+                let h = contact_impulse_3d(&g, g2, rng);
+                collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &h, true)
+            } else {
+                let s = contact_direction(&g, g2, rng);
+                collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &s)
+            };
             gas.put(i, &a);
             gas.put(j, &b);
             out.collisions += 1;
@@ -407,9 +474,15 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
             } else if lim * lim >= g2 {
                 continue;
             }
-            let s = contact_direction(&g, g2, rng);
             let mut a = vi;
-            o.dissipated += collide_test_particle(&mut a, &vj, sp.mass, 1.0, sp.alpha0, &s);
+            o.dissipated += if D == 3 {
+                let h = contact_impulse_3d(&g, g2, rng);
+                let mut b = vj;
+                collide_pair_h(&mut a, &mut b, sp.mass, 1.0, sp.alpha0, &h, false)
+            } else {
+                let s = contact_direction(&g, g2, rng);
+                collide_test_particle(&mut a, &vj, sp.mass, 1.0, sp.alpha0, &s)
+            };
             imps.put(i, &a);
             o.collisions += 1;
         }
@@ -419,5 +492,79 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
         if *m > gmax0[k] {
             gmax0[k] = *m;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use granseg_core::rng::stream;
+
+    /// `collide_pair_h` with `h` from `contact_impulse_3d` is
+    /// `collide_pair` / `collide_test_particle` with the normalised contact
+    /// direction `s = w/|w|`, `w = 2h` (independent evaluation of the same law).
+    #[test]
+    fn impulse_form_matches_the_core_collision_rule() {
+        let mut rng = stream(5, 0, 0, 0);
+        for t in 0..2000 {
+            let vi: [f64; 3] = std::array::from_fn(|_| 2.0 * unit(rng.next_u64()) - 1.0);
+            let vj: [f64; 3] = std::array::from_fn(|_| 3.0 * unit(rng.next_u64()) - 1.5);
+            let (mi, mj, alpha) = if t % 2 == 0 {
+                (1.0, 1.0, 0.9)
+            } else {
+                (2.5, 1.0, 0.7)
+            };
+            let g: [f64; 3] = std::array::from_fn(|k| vi[k] - vj[k]);
+            let g2: f64 = g.iter().map(|x| x * x).sum();
+            let h = contact_impulse_3d(&g, g2, &mut rng);
+            let hn = h.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let s: [f64; 3] = std::array::from_fn(|k| h[k] / hn);
+            // h = (s.g) s with s.g >= 0
+            let sg: f64 = (0..3).map(|k| s[k] * g[k]).sum();
+            assert!((sg - hn).abs() < 1e-12 * g2.sqrt().max(1.0), "{sg} {hn}");
+            let (mut a, mut b) = (vi, vj);
+            let lost = collide_pair_h(&mut a, &mut b, mi, mj, alpha, &h, true);
+            let (mut a2, mut b2) = (vi, vj);
+            let lost2 = collide_pair(&mut a2, &mut b2, mi, mj, alpha, &s);
+            let (mut a3, mut b3) = (vi, vj);
+            let lost3 = collide_pair_h(&mut a3, &mut b3, mi, mj, alpha, &h, false);
+            let mut a4 = vi;
+            let lost4 = collide_test_particle(&mut a4, &vj, mi, mj, alpha, &s);
+            for k in 0..3 {
+                assert!((a[k] - a2[k]).abs() < 1e-12 && (b[k] - b2[k]).abs() < 1e-12);
+                assert!((a3[k] - a4[k]).abs() < 1e-12 && b3[k] == vj[k]);
+            }
+            assert!((lost - lost2).abs() < 1e-12 && (lost3 - lost4).abs() < 1e-12);
+        }
+    }
+
+    /// The contact direction of `contact_impulse_3d` has density proportional
+    /// to `|s.g_hat|` on the hemisphere `s.g > 0`: `cos = s.g_hat` is then
+    /// distributed as `2 cos d cos` on `[0, 1]`, mean 2/3 and mean square 1/2.
+    #[test]
+    fn impulse_direction_has_the_hard_sphere_law() {
+        let mut rng = stream(6, 0, 0, 0);
+        let g = [0.3, -1.2, 0.5];
+        let g2: f64 = g.iter().map(|x| x * x).sum();
+        let gn = g2.sqrt();
+        let n = 400_000;
+        let (mut m1, mut m2) = (0.0, 0.0);
+        for _ in 0..n {
+            let h = contact_impulse_3d(&g, g2, &mut rng);
+            let hn = h.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let c = (0..3).map(|k| h[k] * g[k]).sum::<f64>() / (hn * gn);
+            m1 += c;
+            m2 += c * c;
+        }
+        let (m1, m2) = (m1 / n as f64, m2 / n as f64);
+        // standard errors: sqrt(var/n) with var(c) = 1/2 - 4/9, var(c^2) = 1/3 - 1/4
+        assert!(
+            (m1 - 2.0 / 3.0).abs() < 5.0 * (1.0f64 / 18.0 / n as f64).sqrt(),
+            "{m1}"
+        );
+        assert!(
+            (m2 - 0.5).abs() < 5.0 * (1.0f64 / 12.0 / n as f64).sqrt(),
+            "{m2}"
+        );
     }
 }

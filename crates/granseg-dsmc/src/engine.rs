@@ -20,7 +20,8 @@ use crate::error::{DsmcError, Result};
 use crate::particles::{BlockView, Grid, Particles, Wall, split_at_bounds};
 use crate::shear_control::{self, ControlSettings, ShearController};
 use crate::sums::{
-    self, FieldScale, Sums, add_gas_moments, add_imp_moments, gas_stride, imp_stride, rate_stride,
+    self, FieldScale, Sums, add_gas_moments_in, add_imp_moments, gas_stride, imp_stride,
+    rate_stride,
 };
 use crate::units;
 use granseg_analysis::profile::{BlockProfile, ProfileSeries};
@@ -1017,7 +1018,7 @@ fn add_samples<const D: usize>(
 ) {
     let is = imp_stride(D);
     gtmp.fill(0.0);
-    add_gas_moments(gas, gtmp);
+    add_gas_moments_in::<D, 4, _>(gas, gtmp);
     for (a, b) in mon_gas.iter_mut().zip(gtmp.iter()) {
         *a += b;
     }

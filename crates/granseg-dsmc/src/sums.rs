@@ -66,26 +66,56 @@ impl Sums {
     }
 }
 
-/// Add the moments of gas velocities `v` to `s` (length `gas_stride(D)`).
+/// Add the moments of gas velocities `v` to `s` (length `gas_stride(D)`),
+/// summed in particle order.
 #[inline]
 pub(crate) fn add_gas_moments<const D: usize, S: Velocities<D> + ?Sized>(v: &S, s: &mut [f64]) {
-    let mut acc = [0.0f64; 16];
-    for i in 0..v.count() {
-        let vi = v.at(i);
+    add_gas_moments_in::<D, 1, S>(v, s)
+}
+
+/// [`add_gas_moments`] with the sums split into `L` interleaved partial sums
+/// (particle `i` into lane `i % L`, the remainder into lane 0, lanes added in
+/// order at the end): independent accumulation chains, so the loop is not
+/// bound by the latency of one addition per particle. `L = 1` is the plain
+/// sum in particle order.
+#[inline]
+pub(crate) fn add_gas_moments_in<const D: usize, const L: usize, S: Velocities<D> + ?Sized>(
+    v: &S,
+    s: &mut [f64],
+) {
+    let mut acc = [[0.0f64; L]; 16];
+    let n = v.count();
+    let add = |acc: &mut [[f64; L]; 16], vi: [f64; D], l: usize| {
         let mut v2 = 0.0;
         for k in 0..D {
-            acc[1 + k] += vi[k];
-            acc[1 + D + k] += vi[k] * vi[k];
+            acc[1 + k][l] += vi[k];
+            acc[1 + D + k][l] += vi[k] * vi[k];
             v2 += vi[k] * vi[k];
         }
-        acc[1 + 2 * D] += vi[0] * vi[1];
+        acc[1 + 2 * D][l] += vi[0] * vi[1];
         if D == 3 {
-            acc[2 + 2 * D] += vi[D - 1] * vi[1];
+            acc[2 + 2 * D][l] += vi[D - 1] * vi[1];
         }
-        acc[3 * D] += v2 * vi[1];
+        acc[3 * D][l] += v2 * vi[1];
+    };
+    let full = n - n % L;
+    for i in (0..full).step_by(L) {
+        for l in 0..L {
+            add(&mut acc, v.at(i + l), l);
+        }
     }
-    acc[0] = v.count() as f64;
-    for (a, b) in s.iter_mut().zip(acc.iter()) {
+    for i in full..n {
+        add(&mut acc, v.at(i), 0);
+    }
+    let mut tot = [0.0f64; 16];
+    for (t, a) in tot.iter_mut().zip(&acc) {
+        *t = a[0];
+        for x in &a[1..] {
+            *t += x;
+        }
+    }
+    tot[0] = n as f64;
+    for (a, b) in s.iter_mut().zip(tot.iter()) {
         *a += b;
     }
 }
