@@ -40,6 +40,11 @@ pub(crate) struct Grid {
     pub block_start: Vec<usize>,
     /// Block of each cell.
     pub block_of_cell: Vec<u16>,
+    /// Cell bounds in stored precision (`cells + 1` values): `y_bound[c]` is
+    /// the smallest [`Real`] `y` with `cell_of(y) >= c` (`-inf` for `c = 0`,
+    /// `+inf` for `c = cells`), so a stored position `y` is in cell `c` iff
+    /// `y_bound[c] <= y < y_bound[c + 1]`, exactly as [`Self::cell_of`] decides.
+    pub y_bound: Vec<Real>,
 }
 
 impl Grid {
@@ -51,12 +56,17 @@ impl Grid {
                 block_of_cell[c] = b as u16;
             }
         }
+        let (half_h, inv_dy) = (0.5 * h, cells as f64 / h);
+        let y_bound = (0..=cells)
+            .map(|c| cell_lower_bound(c, cells, half_h, inv_dy))
+            .collect();
         Grid {
             cells,
-            half_h: 0.5 * h,
-            inv_dy: cells as f64 / h,
+            half_h,
+            inv_dy,
             block_start,
             block_of_cell,
+            y_bound,
         }
     }
 
@@ -67,9 +77,38 @@ impl Grid {
     /// Cell of position `y` (clamped to the grid).
     #[inline(always)]
     pub fn cell_of(&self, y: f64) -> usize {
-        let c = ((y + self.half_h) * self.inv_dy) as usize; // saturating cast: negatives -> 0
-        c.min(self.cells - 1)
+        cell_index((y + self.half_h) * self.inv_dy, self.cells - 1)
     }
+}
+
+/// `floor(t)` clamped to `0..=last` (NaN to 0), through a signed conversion
+/// (cheaper than the saturating conversion to `usize`, same result).
+#[inline(always)]
+fn cell_index(t: f64, last: usize) -> usize {
+    (t as i64).clamp(0, last as i64) as usize
+}
+
+/// The smallest [`Real`] `y` with `cell_index((y + h/2) / dy) >= c`
+/// (`-inf` for `c = 0`, `+inf` for `c >= cells`). The map
+/// `y -> (y as f64 + h/2) * (1/dy)` is monotone (each rounded operation is),
+/// so the set of such `y` is an upper set and its least element is found by
+/// stepping one unit in the last place from the nearest guess.
+fn cell_lower_bound(c: usize, cells: usize, half_h: f64, inv_dy: f64) -> Real {
+    if c == 0 {
+        return Real::NEG_INFINITY;
+    }
+    if c >= cells {
+        return Real::INFINITY;
+    }
+    let t = |y: Real| (y as f64 + half_h) * inv_dy;
+    let mut y = (c as f64 / inv_dy - half_h) as Real;
+    while t(y) < c as f64 {
+        y = y.next_up();
+    }
+    while t(y.next_down()) >= c as f64 {
+        y = y.next_down();
+    }
+    y
 }
 
 /// Sample the velocity of a particle re-emitted by a thermal wall:
@@ -637,13 +676,8 @@ impl<const D: usize> BlockView<'_, D> {
             let s0 = self.base[c] - self.slot0;
             let n = self.count[lc] as usize;
             let ys = &mut self.y[s0..s0 + n];
-            // the particle stays iff lo <= (y + h/2)/dy < hi, i.e. cell_of(y) == c
-            let lo = if c == 0 { f64::NEG_INFINITY } else { c as f64 };
-            let hi = if c == last {
-                f64::INFINITY
-            } else {
-                (c + 1) as f64
-            };
+            // the particle stays iff lo <= y < hi, i.e. cell_of(y) == c
+            let (lo, hi) = (grid.y_bound[c], grid.y_bound[c + 1]);
             // 1. the flights that stay between the walls (no branches, so the
             //    compiler vectorises it); a particle that would cross a wall keeps
             //    its position here and is flagged with bit 2 (WALL_FLAG)
@@ -661,10 +695,9 @@ impl<const D: usize> BlockView<'_, D> {
                 let yr = if inside { yn as Real } else { y0 };
                 ys[i] = yr;
                 // the cell of the stored (rounded) position
-                let t = (yr as f64 + half_h) * inv_dy;
                 let out = (!inside) as u8;
                 wall |= out;
-                fl[i] = (!((t >= lo) & (t < hi)) as u8) | (out << 1);
+                fl[i] = (!((yr >= lo) & (yr < hi)) as u8) | (out << 1);
             }
             let wall = wall != 0;
             // 2. the wall hits, in slot order (the re-emission stream is drawn in
@@ -685,8 +718,7 @@ impl<const D: usize> BlockView<'_, D> {
                         col[i] = x as Real;
                     }
                     *yi = y as Real;
-                    let t = (*yi as f64 + half_h) * inv_dy;
-                    *f = !(t >= lo && t < hi) as u8;
+                    *f = !(*yi >= lo && *yi < hi) as u8;
                 }
             }
             // 3. the slots of the leavers, branch-free
@@ -701,7 +733,7 @@ impl<const D: usize> BlockView<'_, D> {
             for &s in &self.holes[h0..] {
                 let i = s0 + s as usize;
                 let yi = self.y[i];
-                let cn = (((yi as f64 + half_h) * inv_dy) as usize).min(last);
+                let cn = cell_index((yi as f64 + half_h) * inv_dy, last);
                 let e = Leaver {
                     y: yi,
                     v: std::array::from_fn(|k| self.v[k][i]),
@@ -750,6 +782,52 @@ impl<const D: usize> BlockView<'_, D> {
         self.stage.clear();
         for (r, &k) in self.hole_rng.iter_mut().zip(&cur) {
             r[0] = k;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `y_bound` decides cell membership exactly as `cell_of` does, for every
+    /// stored position near each bound and for random ones.
+    #[test]
+    fn stored_precision_cell_bounds_agree_with_cell_of() {
+        for &(cells, h) in &[
+            (200usize, 30.0 * 0.6f64),
+            (24, 8.0),
+            (7, 1.0 / 3.0),
+            (60, 17.3),
+        ] {
+            let g = Grid::new(cells, h, 1);
+            let check = |y: Real| {
+                let c = g.cell_of(y as f64);
+                assert!(
+                    g.y_bound[c] <= y && y < g.y_bound[c + 1],
+                    "{cells} {h} {y} {c}"
+                );
+            };
+            for c in 1..cells {
+                let mut y = g.y_bound[c];
+                for _ in 0..8 {
+                    y = y.next_down();
+                }
+                for _ in 0..16 {
+                    check(y);
+                    y = y.next_up();
+                }
+            }
+            let mut x = 0x9E37_79B9_7F4A_7C15u64;
+            for _ in 0..20_000 {
+                x = x
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+                check(((u - 0.5) * h) as Real);
+            }
+            check(-g.half_h as Real);
+            check(g.half_h as Real);
         }
     }
 }
