@@ -91,8 +91,8 @@ fn cell_index(t: f64, last: usize) -> usize {
 /// The smallest [`Real`] `y` with `cell_index((y + h/2) / dy) >= c`
 /// (`-inf` for `c = 0`, `+inf` for `c >= cells`). The map
 /// `y -> (y as f64 + h/2) * (1/dy)` is monotone (each rounded operation is),
-/// so the set of such `y` is an upper set and its least element is found by
-/// stepping one unit in the last place from the nearest guess.
+/// so the set of such `y` is an upper set; its least element is found by
+/// bisection over the ordered bit patterns of [`Real`] between two brackets.
 fn cell_lower_bound(c: usize, cells: usize, half_h: f64, inv_dy: f64) -> Real {
     if c == 0 {
         return Real::NEG_INFINITY;
@@ -100,15 +100,34 @@ fn cell_lower_bound(c: usize, cells: usize, half_h: f64, inv_dy: f64) -> Real {
     if c >= cells {
         return Real::INFINITY;
     }
-    let t = |y: Real| (y as f64 + half_h) * inv_dy;
-    let mut y = (c as f64 / inv_dy - half_h) as Real;
-    while t(y) < c as f64 {
-        y = y.next_up();
+    let inside = |y: Real| (y as f64 + half_h) * inv_dy >= c as f64;
+    // order-preserving map of finite floats to integers and back
+    let key = |y: Real| {
+        let b = y.to_bits() as i32;
+        (b ^ (((b >> 31) as u32) >> 1) as i32) as i64
+    };
+    let from_key = |k: i64| {
+        let b = k as i32;
+        Real::from_bits((b ^ (((b >> 31) as u32) >> 1) as i32) as u32)
+    };
+    let (dy, y0) = (1.0 / inv_dy, c as f64 / inv_dy - half_h);
+    let mut w = 1e-3 * dy;
+    let (mut a, mut b) = ((y0 - w) as Real, (y0 + w) as Real);
+    while inside(a) || !inside(b) {
+        w *= 2.0;
+        (a, b) = ((y0 - w) as Real, (y0 + w) as Real);
     }
-    while t(y.next_down()) >= c as f64 {
-        y = y.next_down();
+    // invariant: !inside(a), inside(b)
+    let (mut ka, mut kb) = (key(a), key(b));
+    while kb - ka > 1 {
+        let m = ka + (kb - ka) / 2;
+        if inside(from_key(m)) {
+            kb = m;
+        } else {
+            ka = m;
+        }
     }
-    y
+    from_key(kb)
 }
 
 /// Sample the velocity of a particle re-emitted by a thermal wall:
