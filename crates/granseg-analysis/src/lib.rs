@@ -14,7 +14,10 @@
 //! * [`fit`]: weighted linear least squares (lines, polynomials) with errors and chi^2;
 //! * [`window`]: the bulk window leaving out boundary layers;
 //! * [`measure`]: `Lambda`, `chi`, `a*`, `lambda*`, linearity of `T(s)`,
-//!   uniformity of `q_y` and `P_yy`, and [`analyze`] doing all of them.
+//!   uniformity of `q_y` and `P_yy`, and [`analyze`] doing all of them;
+//! * [`shear_control`]: the Case II wall-speed controller of both engines
+//!   (bulk energy balance, coarse feedback, holds and secant steps);
+//! * [`monitor`]: the transient monitor's records and steady-state result.
 //!
 //! Reduced units: `m = sigma = 1`; in slabs `T- = 1`.
 #![warn(missing_docs)]
@@ -22,7 +25,9 @@
 pub mod error;
 pub mod fit;
 pub mod measure;
+pub mod monitor;
 pub mod profile;
+pub mod shear_control;
 pub mod stats;
 pub mod window;
 

@@ -137,12 +137,14 @@ pub enum DriveKind {
     WhiteNoise,
     /// Case II: sheared thermal walls, `U- = -U`, `U+ = +U` along x, no bulk
     /// drive. `U` is `drive.wall_speed` if given; otherwise (inelastic gas) it
-    /// is found during the transient by the feedback of the DSMC solver: every
-    /// monitor interval `U <- U r^{-g/2}` (clamped to a factor in
-    /// `[0.7, 1.4]`), `r` = bulk viscous heating `-P_xy dU_x/dy` over bulk
-    /// gas-gas dissipation, so that heating balances cooling in the bulk
-    /// (uniform `q_y`); `U` is frozen at the mean of the last five values when
-    /// sampling starts. Elastic gas without `drive.wall_speed`: `U = 0`.
+    /// is found during the transient by the Case II controller shared with the
+    /// DSMC solver ([`granseg_analysis::shear_control`]): coarse feedback on
+    /// the bulk ratio `R` of viscous heating to gas-gas dissipation, then holds
+    /// at fixed `U` with secant steps until the measured heat flux is uniform
+    /// in the bulk, `|q_y(top) - q_y(bottom)| <= drive.balance_tol` times the
+    /// bulk dissipation. Sampling starts once the search is finished and the
+    /// slab has relaxed at the final speed. Elastic gas without
+    /// `drive.wall_speed`: `U = 0`.
     CaseIi,
 }
 
@@ -192,13 +194,30 @@ pub struct Drive {
     /// density and `T = max(2, T+)`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub initial_wall_speed: Option<f64>,
-    /// Case II feedback gain `g` in `(0, 2]` (default 0.5).
+    /// Case II: exponent `g` in `(0, 2]` of the coarse feedback
+    /// `U <- U R^(-g/2)`, `R` = bulk heating over bulk dissipation (default 0.5).
     #[serde(default = "default_gain")]
     pub feedback_gain: f64,
-    /// Case II feedback: the bulk leaves out this many dilute mean free paths
-    /// (at the mean density) next to each wall (default 3).
+    /// Case II: the bulk window of the controller leaves out this many dilute
+    /// mean free paths (at the mean density) next to each wall (default 3).
     #[serde(default = "default_bulk_margin")]
     pub bulk_margin: f64,
+    /// Case II: length of one hold of the wall-speed search, in initial mean
+    /// free times (default: four thermal diffusion times `h^2/(pi^2 kappa)` at
+    /// `T-` and the mean density, and at least 12 monitor intervals;
+    /// [`granseg_analysis::shear_control`]). The DSMC key of the same name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_time: Option<f64>,
+    /// Case II: the search stops when the heat flux measured in a hold is
+    /// uniform in the bulk, `|q_y(top) - q_y(bottom)| <= balance_tol` times the
+    /// bulk dissipation (or within two error bars, if the statistics allow no
+    /// better); default 0.002. The DSMC key of the same name.
+    #[serde(default = "default_balance_tol")]
+    pub balance_tol: f64,
+}
+
+fn default_balance_tol() -> f64 {
+    0.002
 }
 
 fn default_gain() -> f64 {
@@ -228,6 +247,8 @@ impl Default for Drive {
             initial_wall_speed: None,
             feedback_gain: default_gain(),
             bulk_margin: default_bulk_margin(),
+            hold_time: None,
+            balance_tol: default_balance_tol(),
         }
     }
 }
@@ -487,6 +508,10 @@ impl Setup {
                 ));
             }
             non_negative("drive.bulk_margin", d.bulk_margin)?;
+            if let Some(t) = d.hold_time {
+                positive("drive.hold_time", t)?;
+            }
+            positive("drive.balance_tol", d.balance_tol)?;
         }
         non_negative("numerics.t_c", self.numerics.t_c)?;
         if let Some(c) = self.numerics.cell_size

@@ -16,7 +16,8 @@
 //! * **Global events** outside the heap: thermostat kicks (all particles are
 //!   brought to the kick time, kicked, and all predictions are rebuilt),
 //!   snapshots for sampling, and the transient monitor (steady-state test and
-//!   the Case II wall-speed feedback, see [`System::steady_state`]).
+//!   the Case II wall-speed controller shared with DSMC,
+//!   [`granseg_analysis::shear_control`], see [`System::steady_state`]).
 //!
 //! ## Correctness of one-event-per-particle scheduling
 //! Each particle stores only its earliest pair event (with the partner's event
@@ -39,8 +40,10 @@ use crate::error::{MdError, Result};
 use crate::heap::EventHeap;
 use crate::sample::SlabSampler;
 use crate::setup::{DriveKind, Setup, WallKind, Xi2Rule};
+pub use granseg_analysis::monitor::{MonitorRecord, SteadyState};
 use granseg_analysis::profile::BlockProfile;
 use granseg_analysis::profile::{ProfileSeries, field};
+use granseg_analysis::shear_control::{self, ControlSettings, ShearController};
 use granseg_core::Dimension;
 use granseg_core::collision::{collide_pair, dot};
 use granseg_core::rng::{Rng, stream};
@@ -185,37 +188,6 @@ pub(crate) struct Kicks {
     loss: Vec<f64>,
 }
 
-/// One record of the transient monitor (every `sampling.monitor_interval`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct MonitorRecord {
-    /// Time at the end of the interval.
-    pub time: f64,
-    /// Mean thermal energy per gas particle over the interval's snapshots,
-    /// `(d/2) sum_s n_s T_s / sum_s n_s`.
-    pub energy: f64,
-    /// Upper wall speed `U+` during the interval.
-    pub wall_speed: f64,
-    /// Case II: bulk viscous heating over bulk dissipation,
-    /// `-P_xy dU_x/dy / D` (0 if undefined or not Case II).
-    pub heating_ratio: f64,
-}
-
-/// Result of the steady-state test ([`System::steady_state`]).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SteadyState {
-    /// Steady (or the longest transient is exhausted).
-    pub steady: bool,
-    /// Relative change of the mean energy between the last two triples of monitor intervals.
-    pub energy_change: f64,
-    /// Case II feedback: relative change of the mean wall speed between the
-    /// last two triples of intervals (0 without feedback).
-    pub wall_speed_change: f64,
-    /// Time elapsed in initial mean free times.
-    pub time_mft: f64,
-    /// Whether `sampling.transient_max` was reached.
-    pub timed_out: bool,
-}
-
 /// State of the transient monitor.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Monitor {
@@ -223,12 +195,15 @@ struct Monitor {
     active: bool,
     /// Intervals closed so far.
     index: u64,
-    /// Case II wall-speed feedback on.
+    /// Case II wall speeds found by the controller (not given).
     feedback: bool,
     /// Case II wall speed frozen (sampling started).
     frozen: bool,
     /// The records.
     history: Vec<MonitorRecord>,
+    /// Case II wall-speed controller (`Some` iff `feedback`).
+    #[serde(default)]
+    shear: Option<ShearController>,
 }
 
 /// Geometry of the box and the cell grid.
@@ -579,6 +554,20 @@ impl<const D: usize> System<D> {
         } else {
             None
         };
+        // Case II: the wall-speed controller shared with DSMC, in reduced time
+        let shear = feedback.then(|| {
+            let u0 = walls.map_or(0.0, |w| w.upper.velocity);
+            let tau = shear_control::thermal_diffusion_time(dim(D), ngas / volume, len[1]);
+            let dr = &setup.drive;
+            let settings = ControlSettings::standard(
+                dr.feedback_gain,
+                tau,
+                setup.sampling.monitor_interval * tau0,
+                dr.hold_time.map(|t| t * tau0),
+                dr.balance_tol,
+            );
+            ShearController::new(settings, u0, 0.0)
+        });
         let monitor =
             (setup.walls.is_some() || setup.drive.kind != DriveKind::None).then(|| Monitor {
                 active: true,
@@ -586,6 +575,7 @@ impl<const D: usize> System<D> {
                 feedback,
                 frozen: false,
                 history: Vec::new(),
+                shear,
             });
         let n = p.len();
         let mut sys = System {
@@ -767,7 +757,9 @@ impl<const D: usize> System<D> {
         self.monitor.as_ref().map_or(&[], |m| &m.history)
     }
 
-    /// Whether the Case II wall speeds are being found by feedback (and not yet frozen).
+    /// Whether the Case II wall speeds are being searched (controller present
+    /// and sampling not started; the search may already have converged, see
+    /// [`Self::shear_control`]).
     pub fn wall_feedback_active(&self) -> bool {
         self.monitor
             .as_ref()
@@ -781,11 +773,14 @@ impl<const D: usize> System<D> {
 
     /// Steady-state test on the monitor history (the DSMC solver's test):
     /// the mean energy of the last three monitor intervals differs from that
-    /// of the three before by less than `sampling.steady_tol` (relative), with
-    /// the Case II feedback the same holds for the mean wall speed, and the
-    /// minimum transient `sampling.transient` has passed. `timed_out` (and
-    /// `steady`) once `sampling.transient_max` is reached. Without a monitor
-    /// (periodic box without drive) only the two times count.
+    /// of the three before by less than `sampling.steady_tol` (relative), the
+    /// minimum transient `sampling.transient` has passed and, with the Case II
+    /// controller, the wall-speed search is finished and the slab has relaxed
+    /// at the final speed ([`ShearController::ready_time`]). `wall_speed_change`
+    /// reports the relative change of the mean wall speed between the last two
+    /// triples of intervals. `timed_out` (and `steady`) once
+    /// `sampling.transient_max` is reached. Without a monitor (periodic box
+    /// without drive) only the two times count.
     pub fn steady_state(&self) -> SteadyState {
         let tmft = self.now / self.tau0;
         let sp = &self.setup.sampling;
@@ -808,14 +803,24 @@ impl<const D: usize> System<D> {
                 du = ((a - b) / a).abs();
             }
         }
+        let settled = self
+            .shear_control()
+            .is_none_or(|c| c.is_frozen() && self.now >= c.ready_time);
         let timed_out = tmft >= sp.transient_max;
         SteadyState {
-            steady: timed_out || (tmft >= sp.transient && de < sp.steady_tol && du < sp.steady_tol),
+            steady: timed_out || (tmft >= sp.transient && de < sp.steady_tol && settled),
             energy_change: de,
             wall_speed_change: du,
             time_mft: tmft,
             timed_out,
         }
+    }
+
+    /// The Case II wall-speed controller (its phases, holds and the bulk
+    /// balance of every monitor interval; times in reduced units
+    /// `sigma sqrt(m/T-)`); `None` when the wall speeds are given or zero.
+    pub fn shear_control(&self) -> Option<&ShearController> {
+        self.monitor.as_ref().and_then(|m| m.shear.as_ref())
     }
 
     /// Bytes of memory held per particle (all per-particle and per-cell arrays).
@@ -1127,24 +1132,21 @@ impl<const D: usize> System<D> {
     }
 
     /// Start slab sampling now (the block accumulators are cleared) and end
-    /// the transient monitor. Case II feedback: the wall speed is frozen at
-    /// the mean of the last five feedback values (the feedback fluctuates
-    /// from interval to interval), as in the DSMC solver.
+    /// the transient monitor. Case II: if the wall-speed search has not
+    /// finished, the speed is frozen where it stands
+    /// ([`ShearController::freeze`]: the held speed, or in the coarse phase
+    /// the geometric mean of the last five values), as in the DSMC solver.
     pub fn start_sampling(&mut self) {
+        let now = self.now;
         if let Some(m) = self.monitor.as_mut() {
             m.active = false;
-            if m.feedback && !m.frozen {
-                let k = m.history.len().min(5);
-                if k > 0 {
-                    let u = m.history[m.history.len() - k..]
-                        .iter()
-                        .map(|r| r.wall_speed)
-                        .sum::<f64>()
-                        / k as f64;
-                    if let Some(w) = self.walls.as_mut() {
-                        w.lower.velocity = -u;
-                        w.upper.velocity = u;
-                    }
+            if let Some(c) = m.shear.as_mut()
+                && !m.frozen
+            {
+                let u = c.freeze(now);
+                if let Some(w) = self.walls.as_mut() {
+                    w.lower.velocity = -u;
+                    w.upper.velocity = u;
                 }
             }
             m.frozen = true;
@@ -1358,7 +1360,9 @@ impl<const D: usize> System<D> {
     }
 
     /// Close a monitor interval: record the mean energy and, for Case II, the
-    /// bulk heating ratio; apply the wall-speed feedback.
+    /// bulk energy balance ([`shear_control::bulk_balance`] on the
+    /// interval's profile, bulk window `drive.bulk_margin` dilute mean free
+    /// paths from each wall); feed it to the wall-speed controller.
     fn monitor_event(&mut self) {
         let Some(mut mon) = self.monitor.take() else {
             return;
@@ -1372,35 +1376,18 @@ impl<const D: usize> System<D> {
         if let Some(b) = &block {
             energy = mean_energy(D, b);
             if self.setup.drive.kind == DriveKind::CaseIi {
-                let ys: Vec<f64> = (0..self.setup.sampling.slabs)
-                    .map(|k| {
-                        self.grid.lo[1]
-                            + (k as f64 + 0.5) * self.grid.len[1] / self.setup.sampling.slabs as f64
-                    })
-                    .collect();
-                let n_mean = self.setup.system.n as f64 / self.volume;
-                let lmfp = granseg_theory::gas::units::mean_free_path(dim(D), n_mean, 1.0);
-                let r = bulk_heating_ratio(
-                    b,
-                    &ys,
-                    self.grid.len[1],
-                    self.setup.drive.bulk_margin * lmfp,
-                );
-                if mon.feedback && !mon.frozen {
-                    let g = self.setup.drive.feedback_gain;
-                    let factor = if r.is_finite() && r > 0.0 {
-                        r.powf(-0.5 * g).clamp(0.7, 1.4)
-                    } else {
-                        1.4
-                    };
+                let bal = self.bulk_balance(b);
+                let r = bal.map_or(f64::NAN, |b| b.ratio());
+                ratio = if r.is_finite() { r } else { 0.0 };
+                if let Some(c) = mon.shear.as_mut()
+                    && !mon.frozen
+                {
+                    let u = c.update(self.now, bal);
                     if let Some(w) = self.walls.as_mut() {
-                        let u = w.upper.velocity;
-                        let un = if u > 0.0 { u * factor } else { 1e-3 };
-                        w.upper.velocity = un;
-                        w.lower.velocity = -un;
+                        w.upper.velocity = u;
+                        w.lower.velocity = -u;
                     }
                 }
-                ratio = if r.is_finite() { r } else { 0.0 };
             }
         }
         mon.index += 1;
@@ -1411,6 +1398,37 @@ impl<const D: usize> System<D> {
             heating_ratio: ratio,
         });
         self.monitor = Some(mon);
+    }
+
+    /// The bulk energy balance of a slab profile of this system
+    /// ([`shear_control::bulk_balance`]: viscous heating `H`, dissipation
+    /// `D_w` and `q_y(y_b) - q_y(y_a)` over the slabs farther than
+    /// `drive.bulk_margin` dilute mean free paths, at the mean density, from
+    /// both walls), the window of the Case II controller; `None` if it cannot
+    /// be measured (no walls, missing fields, no dissipation).
+    pub fn bulk_balance(&self, b: &BlockProfile) -> Option<shear_control::BulkBalance> {
+        self.walls?;
+        shear_control::bulk_balance(
+            b,
+            &self.slab_centres(),
+            self.grid.len[1],
+            self.setup.drive.bulk_margin * self.mean_free_path(),
+        )
+    }
+
+    /// Centres of the sampling slabs along y (`y = 0` midway between the walls).
+    fn slab_centres(&self) -> Vec<f64> {
+        let ns = self.setup.sampling.slabs;
+        (0..ns)
+            .map(|k| self.grid.lo[1] + (k as f64 + 0.5) * self.grid.len[1] / ns as f64)
+            .collect()
+    }
+
+    /// Dilute mean free path `1/(sqrt(2) pi n)` (disks: `1/(2 sqrt(2) n)`) at
+    /// the mean gas density.
+    fn mean_free_path(&self) -> f64 {
+        let n_mean = self.setup.system.n as f64 / self.volume;
+        granseg_theory::gas::units::mean_free_path(dim(D), n_mean, 1.0)
     }
 
     /// Renumber the particles in cell order (neighbours close in memory).
@@ -2071,7 +2089,21 @@ impl<const D: usize> System<D> {
         sys.wall_events = st.wall_events;
         (sys.check_events, sys.check_time, sys.check_coll) = st.check;
         sys.next_sort = st.next_sort;
-        sys.monitor = st.monitor.clone();
+        if let Some(m) = &st.monitor {
+            let fresh = sys.monitor.as_ref().and_then(|x| x.shear.clone());
+            let mut m = m.clone();
+            if m.feedback && m.shear.is_none() {
+                // checkpoint of the old feedback: restart the search at the stored speed
+                m.shear = fresh.map(|mut c| {
+                    c.wall_speed = st.wall_speeds.map_or(c.wall_speed, |u| u[1]);
+                    c.phase_start = st.now;
+                    c
+                });
+            }
+            sys.monitor = Some(m);
+        } else {
+            sys.monitor = None;
+        }
         if let (Some(u), Some(w)) = (st.wall_speeds, sys.walls.as_mut()) {
             w.lower.velocity = u[0];
             w.upper.velocity = u[1];
@@ -2131,35 +2163,6 @@ fn initial_wall_speed(d: usize, n: f64, h: f64, alpha: f64, w: &crate::setup::Wa
     let t = 2.0f64.max(w.upper.temperature / w.lower.temperature) * w.lower.temperature;
     let nu = units::nu_dilute(dim(d), n, t, 1.0, 1.0);
     0.5 * 1.3 * a_star * nu * h
-}
-
-/// Bulk viscous heating `-P_xy dU_x/dy` over bulk dissipation, from a block
-/// profile: `U_x` fitted linearly in the bulk (slab centres farther than
-/// `margin` from both walls), `P_xy` and the dissipation averaged there.
-/// NaN if undefined. The DSMC solver's rule.
-fn bulk_heating_ratio(p: &BlockProfile, y: &[f64], h: f64, margin: f64) -> f64 {
-    let (Some(ux), Some(pxy), Some(dis)) = (
-        p.fields.get(field::UX),
-        p.fields.get(field::PXY),
-        p.fields.get(field::DISSIPATION),
-    ) else {
-        return f64::NAN;
-    };
-    let idx: Vec<usize> = (0..y.len())
-        .filter(|&c| y[c].abs() <= 0.5 * h - margin && ux[c].is_finite() && pxy[c].is_finite())
-        .collect();
-    if idx.len() < 2 {
-        return f64::NAN;
-    }
-    let m = idx.len() as f64;
-    let ym = idx.iter().map(|&c| y[c]).sum::<f64>() / m;
-    let um = idx.iter().map(|&c| ux[c]).sum::<f64>() / m;
-    let sxy: f64 = idx.iter().map(|&c| (y[c] - ym) * (ux[c] - um)).sum();
-    let sxx: f64 = idx.iter().map(|&c| (y[c] - ym).powi(2)).sum();
-    let slope = sxy / sxx;
-    let pm = idx.iter().map(|&c| pxy[c]).sum::<f64>() / m;
-    let dm = idx.iter().map(|&c| dis[c]).sum::<f64>() / m;
-    -pm * slope / dm
 }
 
 #[inline]

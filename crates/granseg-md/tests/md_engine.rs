@@ -269,12 +269,24 @@ fn case_ii_feedback_moves_then_freezes_the_wall_speed() {
         h.iter().all(|r| r.energy > 0.0 && r.heating_ratio > 0.0),
         "{h:?}"
     );
-    // the feedback changed U (by the clamped factor r^{-g/2})
+    // the controller changed U, and saw the bulk balance of every interval
     assert!(h.iter().any(|r| r.wall_speed != u0));
+    let c = s.shear_control().unwrap();
+    assert_eq!(c.records.len(), h.len());
+    assert!(c.records.iter().all(|r| r.balance.is_some()), "{c:?}");
+    assert_eq!(
+        c.settings.relax_time,
+        granseg_analysis::shear_control::thermal_diffusion_time(
+            granseg_core::Dimension::Three,
+            1000.0 / s.volume(),
+            150.0,
+        )
+    );
     s.start_sampling();
     assert!(!s.wall_feedback_active());
-    let k5 = h.len().min(5);
-    let frozen = h[h.len() - k5..].iter().map(|r| r.wall_speed).sum::<f64>() / k5 as f64;
+    let c = s.shear_control().unwrap();
+    assert!(c.is_frozen());
+    let frozen = c.wall_speed;
     assert_eq!(s.wall_speeds(), [-frozen, frozen]);
     s.run_until(s.time() + 5.0 * tau).unwrap();
     s.end_block();
@@ -329,6 +341,21 @@ fn case_ii_given_and_elastic_wall_speeds() {
         e.contains("drive.feedback_gain") && e.contains("(0, 2]"),
         "{e}"
     );
+    // the DSMC keys of the wall-speed search
+    let mut good = case_ii_setup(0.8, None);
+    good.drive.hold_time = Some(40.0);
+    let s = System::<3>::new(&good).unwrap();
+    let c = s.shear_control().unwrap();
+    assert_eq!(c.settings.hold_time, 40.0 * s.mean_free_time());
+    assert_eq!(c.settings.tol, 0.002);
+    let mut bad = case_ii_setup(0.8, None);
+    bad.drive.hold_time = Some(-1.0);
+    let e = System::<3>::new(&bad).unwrap_err().to_string();
+    assert!(e.contains("drive.hold_time") && e.contains("> 0"), "{e}");
+    let mut bad = case_ii_setup(0.8, None);
+    bad.drive.balance_tol = 0.0;
+    let e = System::<3>::new(&bad).unwrap_err().to_string();
+    assert!(e.contains("drive.balance_tol") && e.contains("> 0"), "{e}");
     let mut bad = case_ii_setup(0.8, None);
     bad.sampling.transient_max = 1.0;
     let e = System::<3>::new(&bad).unwrap_err().to_string();

@@ -466,6 +466,35 @@ fn build_summary(
         (lo, up, s.wall_speeds_from_feedback(), s.tc_fraction(), *s.counters(),
          s.homogeneous(), s.mean_free_time(), s.time(), s.bytes_per_particle())
     });
+    // Case II: the bulk energy balance of every sampling block (the
+    // controller's window) and the wall-speed search
+    let balances: Vec<_> = with!(&sim.eng, s => driver
+        .series
+        .blocks
+        .iter()
+        .filter_map(|b| s.bulk_balance(b))
+        .collect());
+    let block_est = |f: &dyn Fn(&granseg_analysis::shear_control::BulkBalance) -> f64| {
+        let x: Vec<f64> = balances.iter().map(f).filter(|v| v.is_finite()).collect();
+        granseg_analysis::stats::block_mean(&x).ok()
+    };
+    let dq_rel = block_est(&|b| b.relative_heat_flux_change());
+    let shear_control = with!(&sim.eng, s => s.shear_control().map(|c| json!({
+        "phase": c.phase,
+        "holds": c.holds,
+        "response": c.response,
+        "settings_mean_free_times": {
+            "relax_time": c.settings.relax_time / tau,
+            "hold_time": c.settings.hold_time / tau,
+            "tol": c.settings.tol,
+        },
+    })));
+    if setup.drive.kind == DriveKind::CaseIi && dq_rel.is_some() {
+        lines.push(format!(
+            "bulk balance over the sampling blocks: (q_y(top) - q_y(bottom))/D_w = {}",
+            fmt_est(dq_rel)
+        ));
+    }
     if !periodic {
         lines.push(format!(
             "lambda* = {} (theory {}), a* = {}, wall speeds U- = {u_lo:.5}, U+ = {u_up:.5}",
@@ -487,11 +516,17 @@ fn build_summary(
         "setup": setup,
         "transient": driver.transient,
         "wall_speeds": { "lower": u_lo, "upper": u_up, "found_by_feedback": feedback },
+        "shear_control": shear_control,
         "measured": {
             "impurities": impurities,
             "shear_rate_a_star": { "md": est(a_star) },
             "thermal_conductivity_lambda_star": { "md": est(lambda_star), "theory": lambda_theory },
             "bulk_density": est(analysis.as_ref().and_then(|a| a.bulk_density)),
+            "bulk_balance": (setup.drive.kind == DriveKind::CaseIi).then(|| json!({
+                "heat_flux_change_over_dissipation": est(dq_rel),
+                "heating_over_dissipation": est(block_est(&|b| b.ratio())),
+                "blocks": balances.len(),
+            })),
             "bulk_temperature": est(analysis.as_ref().and_then(|a| a.bulk_temperature)),
             "checks": analysis.as_ref().map(|a| json!({
                 "qy_uniform": a.heat_flux.as_ref().map(|u| u.uniform),
