@@ -27,6 +27,7 @@ pub mod fit;
 pub mod measure;
 pub mod monitor;
 pub mod profile;
+pub mod replicas;
 pub mod shear_control;
 pub mod stats;
 pub mod window;
