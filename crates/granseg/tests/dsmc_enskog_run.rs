@@ -106,19 +106,7 @@ fn enskog_run_end_to_end_and_resume_is_bit_identical() {
         "not interrupted inside the blocks"
     );
     run(&["--threads", "2", "--resume"], &[&b]);
-    assert_eq!(
-        std::fs::read(a.join("blocks.json")).unwrap(),
-        std::fs::read(b.join("blocks.json")).unwrap(),
-        "sampled blocks differ"
-    );
-    assert_eq!(
-        std::fs::read(a.join("profiles.csv")).unwrap(),
-        std::fs::read(b.join("profiles.csv")).unwrap()
-    );
-    let sb = summary(&b);
-    assert_eq!(s["measured"], sb["measured"]);
-    assert_eq!(sb["run"]["sessions"], 3);
-    assert_eq!(s["run"]["steps"], sb["run"]["steps"]);
+    common::assert_same_run(&a, &b, 3);
     for d in [a, b] {
         std::fs::remove_dir_all(d).unwrap();
     }

@@ -39,20 +39,7 @@ fn interrupted_then_resumed_equals_uninterrupted() {
     ok(run(&["--interrupt-after-steps", "420", "--resume"], &[&b]));
     assert!(!b.join("summary.json").exists());
     ok(run(&["--threads", "2", "--resume"], &[&b]));
-    assert_eq!(
-        std::fs::read(a.join("blocks.json")).unwrap(),
-        std::fs::read(b.join("blocks.json")).unwrap(),
-        "sampled blocks differ"
-    );
-    assert_eq!(
-        std::fs::read(a.join("profiles.csv")).unwrap(),
-        std::fs::read(b.join("profiles.csv")).unwrap()
-    );
-    let (sa, sb) = (summary(&a), summary(&b));
-    assert_eq!(sa["measured"], sb["measured"]);
-    assert_eq!(sa["analysis"], sb["analysis"]);
-    assert_eq!(sb["run"]["sessions"], 3);
-    assert_eq!(sa["run"]["steps"], sb["run"]["steps"]);
+    common::assert_same_run(&a, &b, 3);
     for d in [a, b] {
         std::fs::remove_dir_all(d).unwrap();
     }

@@ -483,15 +483,7 @@ fn small_recipe_end_to_end() {
     let recipe = Recipe::parse(RECIPE, "mini.toml").unwrap();
     let out = std::env::temp_dir().join(format!("granseg-reproduce-test-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let opts = ReproduceOptions {
-        budget: Budget::Quick,
-        jobs: 2,
-        out: out.clone(),
-        cache: out.join("runs"),
-        theory_only: false,
-        quiet: true,
-        command: "test".into(),
-    };
+    let opts = ReproduceOptions::new(Budget::Quick, 2, out.clone());
     let rep = reproduce(std::slice::from_ref(&recipe), &engines(), &opts).unwrap();
     assert_eq!(
         CALLS.load(Ordering::SeqCst),
@@ -680,6 +672,10 @@ sampling = { blocks = 3, block_time = 5.0, transient_min = 10.0, transient_max =
 [simulation.species]
 template = { omega = 1.0, alpha0 = 0.9, particles = 500 }
 vary = { mu = [0.5, 2.0] }
+[[simulation.table]]
+label = "DSMC λ*"
+measure = "lambda_star"
+compare = ["lambda_star_grad"]
 "#;
 
 /// A very short real DSMC run through `granseg dsmc run` (the binary under test): the
@@ -689,15 +685,7 @@ fn short_dsmc_recipe_end_to_end() {
     let recipe = Recipe::parse(DSMC_RECIPE, "mini_dsmc.toml").unwrap();
     let out = std::env::temp_dir().join(format!("granseg-reproduce-dsmc-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let opts = ReproduceOptions {
-        budget: Budget::Quick,
-        jobs: 1,
-        out: out.clone(),
-        cache: out.join("runs"),
-        theory_only: false,
-        quiet: true,
-        command: "test".into(),
-    };
+    let opts = ReproduceOptions::new(Budget::Quick, 1, out.clone());
     let engines = granseg::recipes::engine::engines(env!("CARGO_BIN_EXE_granseg").into(), Some(1));
     let rep = reproduce(std::slice::from_ref(&recipe), &engines, &opts).unwrap();
     assert_eq!(rep.outcomes.len(), 1);
@@ -718,17 +706,57 @@ fn short_dsmc_recipe_end_to_end() {
         serde_json::from_str(&std::fs::read_to_string(o.dir.join("summary.json")).unwrap())
             .unwrap();
     let md = std::fs::read_to_string(&rep.report_md).unwrap();
-    assert_eq!(fd.table.len(), 2);
-    for (k, row) in fd.table.iter().enumerate() {
+    let html = std::fs::read_to_string(&rep.report_html).unwrap();
+    // Two chi rows (one per species), then the companion lambda* row of the gas.
+    assert_eq!(fd.table.len(), 3);
+    let chi_of = |k: usize| {
         let chi = &summary["measured"]["impurities"][k]["chi"]["dsmc"];
+        (
+            chi["value"].as_f64().unwrap(),
+            chi["error"].as_f64().unwrap(),
+        )
+    };
+    for (k, row) in fd.table[..2].iter().enumerate() {
         let m = row.sim.as_ref().unwrap();
-        assert_eq!(m.value, chi["value"].as_f64().unwrap());
-        assert_eq!(m.error, chi["error"].as_f64().unwrap());
+        assert_eq!((m.value, m.error), chi_of(k));
         let cell = fmt_pm(m.value, m.error);
         assert!(md.contains(&cell), "report.md lacks {cell}");
     }
+    let ls = &summary["measured"]["thermal_conductivity_lambda_star"]["dsmc"];
+    let companion = &fd.table[2];
+    assert_eq!(companion.series, "DSMC λ*");
+    let m = companion.sim.as_ref().unwrap();
+    assert_eq!(
+        (m.value, m.error),
+        (ls["value"].as_f64().unwrap(), ls["error"].as_f64().unwrap())
+    );
+    // Its own table, with its own theory column, in both report files.
+    let rows = md_rows(&md, "DSMC λ*");
+    assert_eq!(rows.len(), 1);
+    assert_eq!(rows[0][3], fmt_pm(m.value, m.error));
+    assert_eq!(html_rows(&html, "DSMC λ*"), rows);
+    assert!(md.contains("| theory lambda_star_grad |"), "{md}");
+    // The CSV: the recipe's columns; the simulation rows are the summary's chi (the
+    // companion quantity is not drawn and has no rows).
     let mut rdr = csv::Reader::from_path(&files.csv).unwrap();
     let header: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
     assert_eq!(header, csv_columns(&recipe));
+    let sim: Vec<(f64, f64, f64)> = rdr
+        .records()
+        .map(|r| r.unwrap())
+        .filter(|r| &r[1] == "simulation")
+        .map(|r| {
+            (
+                r[2].parse().unwrap(),
+                r[3].parse().unwrap(),
+                r[4].parse().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(sim.len(), 2);
+    for (k, (mu, chi, err)) in sim.into_iter().enumerate() {
+        assert_eq!(mu, [0.5, 2.0][k]);
+        assert_eq!((chi, err), chi_of(k));
+    }
     std::fs::remove_dir_all(&out).ok();
 }

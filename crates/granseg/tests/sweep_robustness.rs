@@ -64,15 +64,7 @@ fn a_failing_run_does_not_stop_the_other_figures() {
     let out = std::env::temp_dir().join(format!("granseg-robust-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let recipes = [recipe("broken", "md"), recipe("fine", "dsmc")];
-    let opts = ReproduceOptions {
-        budget: Budget::Quick,
-        jobs: 2,
-        out: out.clone(),
-        cache: out.join("runs"),
-        theory_only: false,
-        quiet: true,
-        command: "test".into(),
-    };
+    let opts = ReproduceOptions::new(Budget::Quick, 2, out.clone());
     let rep = reproduce(&recipes, &engines, &opts).unwrap();
     assert_eq!(rep.figures.len(), 2);
     let (broken, bf) = &rep.figures[0];

@@ -5,7 +5,6 @@
 //! their effective config: a rerun skips them, an interrupted reproduction resumes.
 
 use crate::recipes::driver::{self, ReproduceOptions};
-use crate::recipes::engine::engine_for;
 use crate::recipes::sweep::fmt_duration;
 use crate::recipes::{Budget, Recipe};
 use std::collections::BTreeMap;
@@ -96,53 +95,19 @@ pub fn load_recipes(dir: Option<&PathBuf>) -> anyhow::Result<Vec<Recipe>> {
     }
 }
 
-/// Print the plan: runs per recipe, total cost and the expected time.
+/// Print the plan ([`crate::recipes::plan`]): runs per recipe, the expected time from the
+/// measured time of the runs' counterparts in the cache, and for the paper budget the
+/// projected error bars beside the spread of the compared theories.
 pub fn print_plan(
     recipes: &[Recipe],
     budget: Budget,
     jobs: usize,
     cache: &std::path::Path,
 ) -> anyhow::Result<()> {
-    let runs = driver::all_runs(recipes, budget)?;
-    let mut ids = std::collections::BTreeSet::new();
-    let (mut cost, mut todo) = (0.0, 0usize);
-    for r in &runs {
-        if !ids.insert(r.id.clone()) {
-            continue;
-        }
-        if crate::recipes::sweep::cached_summary(&cache.join(&r.id)).is_none() {
-            todo += 1;
-            cost += engine_for(&r.engine).map_or(1.0, |e| e.cost(&r.config));
-        }
-    }
-    let (rate, basis) = match driver::measured_rate(cache) {
-        Some((rate, n)) => (
-            rate,
-            match driver::measured_load(cache) {
-                Some((l, k)) => format!(
-                    "measured on {n} earlier run(s), mean load average {l:.1} over the {k} \
-                     that recorded it; load average now {}",
-                    driver::load_average().map_or("unknown".into(), |x| format!("{x:.1}"))
-                ),
-                None => format!("measured on {n} earlier run(s)"),
-            },
-        ),
-        None => (
-            driver::ASSUMED_RATE,
-            "assumed for a core of its own, no run timed yet".to_string(),
-        ),
-    };
-    let secs = cost / rate / (jobs.max(1).min(todo.max(1)) as f64);
-    eprintln!(
-        "plan: {} recipe(s), {} distinct run(s), {} to run; budget {}; expected time {} \
-         ({:.2e} particle-mean-free-times at {:.2e}/s per job, {basis})",
-        recipes.len(),
-        ids.len(),
-        todo,
-        budget.name(),
-        fmt_duration(secs),
-        cost,
-        rate
+    let p = crate::recipes::plan::plan(recipes, budget, jobs, cache)?;
+    eprint!(
+        "{}",
+        crate::recipes::plan::render(&p, driver::load_average())
     );
     Ok(())
 }
@@ -153,8 +118,7 @@ pub fn engines(
     jobs: usize,
 ) -> anyhow::Result<BTreeMap<String, Box<dyn crate::recipes::engine::Engine>>> {
     let exe = std::env::current_exe()?;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let threads = (cores / jobs.max(1)).max(1);
+    let threads = (driver::cores() / jobs.max(1)).max(1);
     Ok(crate::recipes::engine::engines(exe, Some(threads)))
 }
 
@@ -172,13 +136,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     let opts = ReproduceOptions {
-        budget: args.budget,
-        jobs: args.jobs,
-        out: args.out.clone(),
-        cache,
         theory_only: args.theory_only,
-        quiet: false,
-        command: std::env::args().collect::<Vec<_>>().join(" "),
+        ..ReproduceOptions::command_line(args.budget, args.jobs, args.out.clone(), cache)
     };
     let engines = if args.from_cache {
         crate::recipes::engine::ENGINES

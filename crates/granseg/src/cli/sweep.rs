@@ -40,15 +40,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if args.dry_run {
         return Ok(());
     }
-    let opts = ReproduceOptions {
-        budget: args.budget,
-        jobs: args.jobs,
-        out: args.out.clone(),
-        cache,
-        theory_only: false,
-        quiet: false,
-        command: std::env::args().collect::<Vec<_>>().join(" "),
-    };
+    let opts = ReproduceOptions::command_line(args.budget, args.jobs, args.out.clone(), cache);
     let rep = driver::reproduce(&recipes, &super::reproduce::engines(args.jobs)?, &opts)?;
     super::reproduce::print_outputs(&rep);
     Ok(())

@@ -50,6 +50,32 @@ pub struct ReproduceOptions {
     pub command: String,
 }
 
+impl ReproduceOptions {
+    /// Options for `budget` on `jobs` workers writing into `out`, with the cache
+    /// `<out>/runs`, simulations on, no progress output and an empty command line.
+    pub fn new(budget: Budget, jobs: usize, out: PathBuf) -> Self {
+        ReproduceOptions {
+            budget,
+            jobs,
+            cache: out.join("runs"),
+            out,
+            theory_only: false,
+            quiet: true,
+            command: String::new(),
+        }
+    }
+
+    /// The options of the command line: progress shown, the command line for the report.
+    pub fn command_line(budget: Budget, jobs: usize, out: PathBuf, cache: PathBuf) -> Self {
+        ReproduceOptions {
+            cache,
+            quiet: false,
+            command: std::env::args().collect::<Vec<_>>().join(" "),
+            ..ReproduceOptions::new(budget, jobs, out)
+        }
+    }
+}
+
 /// What a reproduction produced.
 #[derive(Debug, Clone)]
 pub struct Reproduction {
@@ -101,8 +127,33 @@ pub fn measured_load(cache: &Path) -> Option<(f64, usize)> {
     (!loads.is_empty()).then(|| (loads.iter().sum::<f64>() / loads.len() as f64, loads.len()))
 }
 
-/// Cost units per second measured on the cached runs of `cache` (`timing.json` files),
-/// if any.
+/// The cores of the machine.
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// How much slower than on a machine of its own a run is when the 1-minute load average
+/// is `load` on `cores` cores (fair share of the cores): `max(1, load/cores)`.
+pub fn load_slowdown(load: f64, cores: usize) -> f64 {
+    (load / cores.max(1) as f64).max(1.0)
+}
+
+/// Wall seconds of the timed run in `dir` (its `timing.json`) divided by the
+/// [`load_slowdown`] at the load average it recorded: the time on a machine that runs
+/// only the reproduction's jobs (a run timed before loads were recorded counts as is).
+pub fn quiet_seconds(dir: &Path) -> Option<f64> {
+    let t = std::fs::read_to_string(dir.join("timing.json")).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&t).ok()?;
+    let s = v["seconds"].as_f64().filter(|s| *s > 0.0)?;
+    Some(
+        s / v["load_average"]
+            .as_f64()
+            .map_or(1.0, |l| load_slowdown(l, cores())),
+    )
+}
+
+/// Cost units per second measured on the cached runs of `cache` (`timing.json` files,
+/// their seconds corrected for the load as in [`quiet_seconds`]), if any.
 pub fn measured_rate(cache: &Path) -> Option<(f64, usize)> {
     let rd = std::fs::read_dir(cache).ok()?;
     let (mut cost, mut secs, mut n) = (0.0, 0.0, 0usize);
@@ -110,7 +161,7 @@ pub fn measured_rate(cache: &Path) -> Option<(f64, usize)> {
         let t = std::fs::read_to_string(e.path().join("timing.json")).ok();
         if let Some(v) = t.and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok()) {
             let c = v["cost"].as_f64().unwrap_or(0.0);
-            let s = v["seconds"].as_f64().unwrap_or(0.0);
+            let s = quiet_seconds(&e.path()).unwrap_or(0.0);
             if c > 0.0 && s > 0.0 {
                 cost += c;
                 secs += s;

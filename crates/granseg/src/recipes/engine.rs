@@ -276,6 +276,16 @@ fn gas_key(quantity: &str) -> &str {
     }
 }
 
+/// Gas quantities (one per run, whatever impurity species the run carries):
+/// `lambda_star`, `a_star` and the bulk density and temperature.
+pub const GAS_QUANTITIES: &[&str] = &["lambda_star", "a_star", "bulk_density", "bulk_temperature"];
+
+/// Whether `quantity` is measured on the gas ([`GAS_QUANTITIES`]) rather than per
+/// impurity species.
+pub fn is_gas_quantity(quantity: &str) -> bool {
+    GAS_QUANTITIES.contains(&quantity)
+}
+
 /// A measurement at `v`: a number, `{value, error}`, or the simulation entry of a
 /// `{dsmc|md: {value, error}, theory: ...}` record.
 fn find_measurement(v: &serde_json::Value) -> Option<Measurement> {

@@ -42,11 +42,15 @@
 //! values = [0.7, 0.9]
 //! [simulation.budget.quick] # dotted keys into the config (`species.*`: every species)
 //! "system.particles" = 20000
+//! [[simulation.table]]      # optional: a companion quantity of the same runs, listed in
+//! label = "DSMC, T"         # the report's table only
+//! measure = "bulk_temperature"
 //! ```
 
 pub mod driver;
 pub mod engine;
 pub mod hash;
+pub mod plan;
 pub mod sweep;
 pub mod theory;
 
@@ -246,6 +250,21 @@ pub enum PlotKind {
     ZeroCrossing,
 }
 
+/// A companion quantity measured on a series' runs and listed in the report's table only
+/// (nothing drawn, no CSV rows), after the figure's own rows: e.g. the impurity chi of the
+/// Fig. 5 runs, whose figure shows lambda*.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CompanionTable {
+    /// Series label in the table.
+    pub label: String,
+    /// Measured quantity (per impurity species, or a gas quantity).
+    pub measure: String,
+    /// Theory quantities listed beside each value.
+    #[serde(default)]
+    pub compare: Vec<String>,
+}
+
 /// A simulation series of the figure.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -282,6 +301,9 @@ pub struct SimulationSeries {
     /// Per budget (`quick`, `paper`): dotted-key overrides of the config.
     #[serde(default)]
     pub budget: BTreeMap<String, toml::Table>,
+    /// Companion quantities of the same runs, in the report's table only.
+    #[serde(default)]
+    pub table: Vec<CompanionTable>,
     /// Symbol.
     #[serde(default)]
     pub marker: Marker,
@@ -417,7 +439,8 @@ impl Recipe {
                     "zero_crossing needs `along`, the parameter scanned for the sign change",
                 ));
             }
-            for c in &s.compare {
+            let companions = s.table.iter().flat_map(|t| t.compare.iter());
+            for c in s.compare.iter().chain(companions) {
                 if !theory::QUANTITIES.iter().any(|(q, _)| q == c) {
                     return Err(bad(
                         k("compare"),

@@ -271,7 +271,8 @@ pub fn build(
             });
         }
     }
-    // Simulation series.
+    // Simulation series; their companion quantities' rows go after the figure's own.
+    let mut companions = Vec::new();
     for s in &recipe.simulation {
         let runs = match expand(s, budget) {
             Ok(r) => r,
@@ -280,24 +281,17 @@ pub fn build(
                 continue;
             }
         };
-        let mut raw: Vec<RawPoint> = Vec::new();
-        for run in &runs {
-            let outcome = outcomes.get(&run.id);
-            let indices: Vec<Option<usize>> = if run.species.is_empty() {
-                vec![None]
-            } else {
-                (0..run.species.len()).map(Some).collect()
-            };
-            for idx in indices {
-                let params = point_params(s, run, idx);
-                let x = params.get(&s.x).and_then(as_f64).unwrap_or(f64::NAN);
-                let m = match outcome.map(|o| &o.summary) {
-                    None => Err("not run".to_string()),
-                    Some(Err(e)) => Err(format!("run failed: {e}")),
-                    Some(Ok(summary)) => measurement(summary, &s.measure, idx)
-                        .ok_or_else(|| format!("`{}` not in the run summary", s.measure)),
-                };
-                raw.push((x, params, m, run.id.clone()));
+        let raw = raw_points(s, &runs, outcomes, &s.measure);
+        for c in &s.table {
+            for (_, params, m, run) in raw_points(s, &runs, outcomes, &c.measure) {
+                companions.push(TableRow {
+                    series: c.label.clone(),
+                    params: fmt_params(&params),
+                    quantity: c.measure.clone(),
+                    sim: m,
+                    theory: compare(&c.compare, &params),
+                    run,
+                });
             }
         }
         for run in &runs {
@@ -320,7 +314,7 @@ pub fn build(
                         params: fmt_params(params),
                         quantity: s.measure.clone(),
                         sim: m.clone(),
-                        theory: compare(s, params),
+                        theory: compare(&s.compare, params),
                         run: run.clone(),
                     });
                 }
@@ -423,7 +417,7 @@ pub fn build(
                         params: fmt_params(params),
                         quantity: s.measure.clone(),
                         sim: m.clone(),
-                        theory: compare(s, params),
+                        theory: compare(&s.compare, params),
                         run: run.clone(),
                     });
                 }
@@ -503,7 +497,7 @@ pub fn build(
                             s.measure
                         )),
                     };
-                    let theory = compare(s, &params);
+                    let theory = compare(&s.compare, &params);
                     table.push(TableRow {
                         series: s.label.clone(),
                         params: fmt_params(&params),
@@ -524,6 +518,7 @@ pub fn build(
             }
         }
     }
+    table.extend(companions);
     FigureData {
         recipe: recipe.clone(),
         figure: fig,
@@ -572,9 +567,42 @@ pub fn run_notes(summary: &serde_json::Value) -> Vec<String> {
     out
 }
 
-/// The theory values a series compares with, at `params`.
-fn compare(s: &SimulationSeries, params: &BTreeMap<String, toml::Value>) -> Vec<Comparison> {
-    s.compare
+/// The simulation points of a series' runs for `measure`: one per run for a run without
+/// species or a gas quantity, else one per (run, species); x, parameters, measurement or
+/// why it is missing, run id.
+fn raw_points(
+    s: &SimulationSeries,
+    runs: &[RunSpec],
+    outcomes: &BTreeMap<String, RunOutcome>,
+    measure: &str,
+) -> Vec<RawPoint> {
+    let mut raw = Vec::new();
+    for run in runs {
+        let outcome = outcomes.get(&run.id);
+        let indices: Vec<Option<usize>> =
+            if run.species.is_empty() || crate::recipes::engine::is_gas_quantity(measure) {
+                vec![None]
+            } else {
+                (0..run.species.len()).map(Some).collect()
+            };
+        for idx in indices {
+            let params = point_params(s, run, idx);
+            let x = params.get(&s.x).and_then(as_f64).unwrap_or(f64::NAN);
+            let m = match outcome.map(|o| &o.summary) {
+                None => Err("not run".to_string()),
+                Some(Err(e)) => Err(format!("run failed: {e}")),
+                Some(Ok(summary)) => measurement(summary, measure, idx)
+                    .ok_or_else(|| format!("`{measure}` not in the run summary")),
+            };
+            raw.push((x, params, m, run.id.clone()));
+        }
+    }
+    raw
+}
+
+/// The theory values of the quantities `quantities` at `params`.
+fn compare(quantities: &[String], params: &BTreeMap<String, toml::Value>) -> Vec<Comparison> {
+    quantities
         .iter()
         .map(|q| Comparison {
             quantity: q.clone(),
@@ -821,15 +849,35 @@ fn row_cells(r: &TableRow) -> Vec<String> {
     cells
 }
 
-fn header_cells(fd: &FigureData) -> Vec<String> {
+/// The theory quantities of a row (its table's columns).
+fn row_compares(r: &TableRow) -> Vec<&str> {
+    r.theory.iter().map(|c| c.quantity.as_str()).collect()
+}
+
+/// The table of a figure split into consecutive runs of rows with the same theory
+/// columns (e.g. Fig. 5: the lambda* rows, then the companion chi rows), one table each.
+pub fn table_groups(table: &[TableRow]) -> Vec<&[TableRow]> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for i in 1..=table.len() {
+        if i == table.len() || row_compares(&table[i]) != row_compares(&table[start]) {
+            if i > start {
+                out.push(&table[start..i]);
+            }
+            start = i;
+        }
+    }
+    out
+}
+
+fn header_cells(rows: &[TableRow]) -> Vec<String> {
     let mut h = vec![
         "series".to_string(),
         "parameters".to_string(),
         "quantity".to_string(),
         "simulation".to_string(),
     ];
-    let compares: Vec<String> = fd
-        .table
+    let compares: Vec<String> = rows
         .first()
         .map(|r| r.theory.iter().map(|c| c.quantity.clone()).collect())
         .unwrap_or_default();
@@ -937,8 +985,8 @@ pub fn write_report(
             base64(&png),
             fd.figure.size.0
         );
-        if !fd.table.is_empty() {
-            let h = header_cells(fd);
+        for rows in table_groups(&fd.table) {
+            let h = header_cells(rows);
             let _ = writeln!(md, "| {} |", h.join(" | "));
             let _ = writeln!(md, "|{}|", vec!["---"; h.len()].join("|"));
             let _ = writeln!(
@@ -948,7 +996,7 @@ pub fn write_report(
                     .map(|c| format!("<th>{}</th>", escape_html(c)))
                     .collect::<String>()
             );
-            for row in &fd.table {
+            for row in rows {
                 let cells = row_cells(row);
                 let _ = writeln!(md, "| {} |", cells.join(" | "));
                 let _ = writeln!(

@@ -47,3 +47,22 @@ pub fn ok(out: Output) -> Output {
 pub fn summary(dir: &Path) -> Value {
     serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap()
 }
+
+/// The run resumed in `b` (over `sessions` sessions) is the uninterrupted run `a`: the
+/// same sampled blocks and profiles to the byte, the same measurements and steps.
+pub fn assert_same_run(a: &Path, b: &Path, sessions: u64) {
+    assert_eq!(
+        std::fs::read(a.join("blocks.json")).unwrap(),
+        std::fs::read(b.join("blocks.json")).unwrap(),
+        "sampled blocks differ"
+    );
+    assert_eq!(
+        std::fs::read(a.join("profiles.csv")).unwrap(),
+        std::fs::read(b.join("profiles.csv")).unwrap()
+    );
+    let (sa, sb) = (summary(a), summary(b));
+    assert_eq!(sa["measured"], sb["measured"]);
+    assert_eq!(sa["analysis"], sb["analysis"]);
+    assert_eq!(sb["run"]["sessions"], sessions);
+    assert_eq!(sa["run"]["steps"], sb["run"]["steps"]);
+}
