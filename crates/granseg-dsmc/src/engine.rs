@@ -1018,7 +1018,7 @@ fn add_samples<const D: usize>(
 ) {
     let is = imp_stride(D);
     gtmp.fill(0.0);
-    add_gas_moments_in::<D, 4, _>(gas, gtmp);
+    add_gas_moments_in::<D, 2, _>(gas, gtmp);
     for (a, b) in mon_gas.iter_mut().zip(gtmp.iter()) {
         *a += b;
     }
