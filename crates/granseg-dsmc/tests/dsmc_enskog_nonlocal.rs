@@ -77,9 +77,10 @@ impl Frozen {
         c
     }
 
-    /// Mean impurity velocity change per unit time, `y` component, after
+    /// Rates of change per impurity and unit time of `V0_y` and of
+    /// `V0_y P_1(c0^2)`, `c0^2 = V0^2/(2 T0/mu)`, `P_1 = c0^2 - 5/2`, after
     /// `steps` steps from a fresh frozen state (replica `rep`).
-    fn acceleration(&self, steps: u64, rep: u64) -> f64 {
+    fn acceleration(&self, steps: u64, rep: u64) -> [f64; 2] {
         let cfg = self.config();
         let opts = EnskogOptions {
             periodic: self.periodic,
@@ -143,22 +144,39 @@ impl Frozen {
         st.gmax.iter_mut().for_each(|g| *g = 20.0);
         st.gmax0.iter_mut().for_each(|g| *g = 20.0);
         st.step = 0;
-        let p0: f64 = imp.iter().map(|p| p.2[1]).sum();
+        let x0 = self.t0 / self.mu;
+        let moments = |v: &[f64]| {
+            let c2 = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) / (2.0 * x0);
+            [v[1], v[1] * (c2 - 2.5)]
+        };
+        let sum = |vs: &mut dyn Iterator<Item = [f64; 2]>| {
+            vs.fold([0.0, 0.0], |a, m| [a[0] + m[0], a[1] + m[1]])
+        };
+        let m0 = sum(&mut imp.iter().map(|p| moments(&p.2)));
         let mut e = EnskogSlab::<3>::from_state(st).unwrap();
         e.advance(steps);
-        let p1: f64 = e.state().impurities[0].v.chunks(3).map(|v| v[1]).sum();
-        (p1 - p0) / (self.impurities as f64 * steps as f64 * dt)
+        let m1 = sum(&mut e.state().impurities[0].v.chunks(3).map(moments));
+        let norm = self.impurities as f64 * steps as f64 * dt;
+        [(m1[0] - m0[0]) / norm, (m1[1] - m0[1]) / norm]
     }
 
-    fn mean_acceleration(&self, steps: u64, reps: u64) -> (f64, f64) {
-        let a: Vec<f64> = (0..reps).map(|r| self.acceleration(steps, r)).collect();
-        let m = a.iter().sum::<f64>() / reps as f64;
-        let v = a.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (reps as f64 - 1.0);
-        (m, (v / reps as f64).sqrt())
+    /// Replica means and standard errors of [`Self::acceleration`].
+    fn mean_acceleration(&self, steps: u64, reps: u64) -> [(f64, f64); 2] {
+        let a: Vec<[f64; 2]> = (0..reps).map(|r| self.acceleration(steps, r)).collect();
+        std::array::from_fn(|q| {
+            let m = a.iter().map(|x| x[q]).sum::<f64>() / reps as f64;
+            let v = a.iter().map(|x| (x[q] - m).powi(2)).sum::<f64>() / (reps as f64 - 1.0);
+            (m, (v / reps as f64).sqrt())
+        })
     }
 
-    /// The closed form at `y = 0` (header).
-    fn theory(&self) -> f64 {
+    /// The closed forms at `y = 0`: the momentum rate (header) and the
+    /// energy-weighted one, `sigma_bar^d n Omega_d g0 [N^n_1 (1 + L0/2) eps_n + N^T_1 eps_T]`
+    /// with the Maxwellian elements of `docs/derivations/enskog_tracer_collision_elements.md`
+    /// (section 3, generated independently by sympy):
+    /// `N^n_1 = -(1/4) beta (beta (1+x) - 2x)(beta (1+x) - x)/x`,
+    /// `N^T_1 = -(1/4) beta^2 (2 beta (1+x) - 3x)/x` (`d = 3`, `x = T0/(mu T)`).
+    fn theory(&self) -> [f64; 2] {
         let n = density_for_volume_fraction(3, self.phi);
         let sb = 0.5 * (1.0 + self.omega);
         let beta = (1.0 + self.alpha0) / (1.0 + self.mu);
@@ -171,14 +189,36 @@ impl Frozen {
         let (np, tp) = (n * self.eps_n, self.eps_t);
         let tt = self.t0 / self.mu + 1.0;
         let omega_d_over_d = 4.0 * std::f64::consts::PI / 3.0;
-        -0.5 * beta
+        let a0 = -0.5
+            * beta
             * sb.powi(3)
             * omega_d_over_d
-            * (np * g0 * tt + 0.5 * n * g0p * tt + n * g0 * tp)
+            * (np * g0 * tt + 0.5 * n * g0p * tt + n * g0 * tp);
+        let x = self.t0 / self.mu;
+        let b1 = beta * (1.0 + x);
+        let nn1 = -0.25 * beta * (b1 - 2.0 * x) * (b1 - x) / x;
+        let nt1 = -0.25 * beta * beta * (2.0 * b1 - 3.0 * x) / x;
+        let l0 = dg0 * self.phi / g0;
+        let a1 = sb.powi(3)
+            * n
+            * 4.0
+            * std::f64::consts::PI
+            * g0
+            * (nn1 * (1.0 + 0.5 * l0) * self.eps_n + nt1 * self.eps_t);
+        [a0, a1]
     }
 }
 
-fn gradient_case(eps_n: f64, eps_t: f64, omega: f64, mu: f64, reps: u64, impurities: usize) {
+#[allow(clippy::too_many_arguments)]
+fn gradient_case(
+    eps_n: f64,
+    eps_t: f64,
+    omega: f64,
+    mu: f64,
+    reps: u64,
+    impurities: usize,
+    dt: f64,
+) {
     let f = Frozen {
         phi: 0.1,
         h: 20.0,
@@ -195,16 +235,19 @@ fn gradient_case(eps_n: f64, eps_t: f64, omega: f64, mu: f64, reps: u64, impurit
         y0: 2.0,
         kick: 0.0,
         periodic: false,
-        dt: 0.05,
+        dt,
     };
-    let (a, e) = f.mean_acceleration(1, reps);
+    let r = f.mean_acceleration(1, reps);
     let th = f.theory();
-    println!(
-        "gradient eps_n = {eps_n}, eps_T = {eps_t}, omega = {omega}, mu = {mu}: DSMC a = {a:+.5} +- {e:.5}, Enskog-Lorentz closed form {th:+.5} (ratio {:.4} +- {:.4})",
-        a / th,
-        e / th.abs()
-    );
-    assert!((a - th).abs() < 4.0 * e, "a = {a} +- {e}, theory {th}");
+    for (q, name) in ["V0_y", "V0_y P_1"].iter().enumerate() {
+        let ((a, e), t) = (r[q], th[q]);
+        println!(
+            "gradient eps_n = {eps_n}, eps_T = {eps_t}, omega = {omega}, mu = {mu}: rate of {name}: DSMC {a:+.5} +- {e:.5}, Enskog-Lorentz closed form {t:+.5} (ratio {:.4} +- {:.4})",
+            a / t,
+            e / t.abs()
+        );
+        assert!((a - t).abs() < 4.0 * e, "{name}: {a} +- {e}, theory {t}");
+    }
 }
 
 /// Density gradient, large impurity (`omega = 2`: `sigma_bar = 1.5`, partner
@@ -212,14 +255,26 @@ fn gradient_case(eps_n: f64, eps_t: f64, omega: f64, mu: f64, reps: u64, impurit
 /// contact-value gradients.
 #[test]
 fn impurity_force_in_a_density_gradient_is_the_enskog_lorentz_one() {
-    gradient_case(0.08, 0.0, 2.0, 1.2, 20, 100000);
+    gradient_case(0.08, 0.0, 2.0, 1.2, 20, 100000, 0.05);
 }
 
 /// Temperature gradient, large impurity (`omega = 2`): the partner-temperature
 /// gradient term.
 #[test]
 fn impurity_force_in_a_temperature_gradient_is_the_enskog_lorentz_one() {
-    gradient_case(0.0, 0.08, 2.0, 1.2, 20, 100000);
+    gradient_case(0.0, 0.08, 2.0, 1.2, 20, 100000, 0.05);
+}
+
+/// High-statistics version of the two gradient tests at a smaller step
+/// (dt = 0.02 dilute mean free times: the O(dt) relaxation of the moments
+/// acquired within the step is 2.5 times smaller); `NONLOCAL_REPS` replicas
+/// (default 120).
+#[test]
+#[ignore]
+fn impurity_nonlocal_moments_long() {
+    let reps = std::env::var("NONLOCAL_REPS").map_or(120, |v| v.parse().unwrap());
+    gradient_case(0.08, 0.0, 2.0, 1.2, reps, 100000, 0.02);
+    gradient_case(0.0, 0.08, 2.0, 1.2, reps, 100000, 0.02);
 }
 
 /// Uniform heated gas, periodic (no wall, no gradient): the impurities feel no
@@ -253,7 +308,7 @@ fn no_force_on_impurities_in_a_uniform_heated_gas() {
     let n = density_for_volume_fraction(3, f.phi);
     let g0 = impurity_contact_value(Dimension::Three, f.phi, 1.0).unwrap();
     let old_bias = 0.5 * 0.9 * n * g0 * std::f64::consts::PI * f.kick;
-    let (a, e) = f.mean_acceleration(2, 10);
+    let (a, e) = f.mean_acceleration(2, 10)[0];
     println!(
         "uniform heated gas: a = {a:+.5} +- {e:.5} (bias of the interleaved kicks: {old_bias:.4})"
     );

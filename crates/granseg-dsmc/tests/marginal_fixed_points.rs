@@ -170,6 +170,26 @@ fn fixed_point_lambda_table() {
         g.ln_t[0].exp(),
         g.ln_t[g.ln_t.len() - 1].exp()
     );
+    // the bulk gas's d ln n/d ln T (uniform pressure: -1/(1 + d ln p*/d ln phi))
+    for (r, run) in runs.iter().enumerate() {
+        let g = &run.gas;
+        let x: Vec<f64> = g.ln_t.clone();
+        let y: Vec<f64> = g.phi.iter().map(|p| p.ln()).collect();
+        let f = granseg_analysis::fit::fit_line(&x, &y, None).unwrap();
+        let phi_m = g.phi.iter().sum::<f64>() / g.phi.len() as f64;
+        let d3 = granseg_core::Dimension::Three;
+        let ps = |p: f64| {
+            granseg_theory::gas::contact::compressibility_factor(d3, spec.alpha, p).unwrap()
+        };
+        let h = 1e-5;
+        let dlp = (ps(phi_m + h).ln() - ps(phi_m - h).ln()) / (2.0 * h) * phi_m;
+        println!(
+            "  replica {r}: bulk d ln n/d ln T = {:+.4} +- {:.4}; uniform-pressure EOS at the mean bulk phi {phi_m:.4}: {:+.4}",
+            f.slope.value,
+            f.slope.error,
+            -1.0 / (1.0 + dlp)
+        );
+    }
     println!(
         "| omega | mu | DSMC Lambda | replica err | jackknife | DSMC chi | theory Lambda phi/slab (1st std, 1st mod, 2nd) |"
     );
