@@ -33,15 +33,7 @@ fn enskog_run_end_to_end_and_resume_is_bit_identical() {
     let a = tmpdir("a");
     let b = tmpdir("b");
     run(&["--threads", "1", "--out"], &[&a, &cfg]);
-    for f in [
-        "config.toml",
-        "profiles.csv",
-        "summary.json",
-        "checkpoint.json",
-        "blocks.json",
-    ] {
-        assert!(a.join(f).exists(), "{f} missing");
-    }
+    common::assert_run_files(&a);
     let cp: Value =
         serde_json::from_slice(&std::fs::read(a.join("checkpoint.json")).unwrap()).unwrap();
     assert_eq!(cp["engine"], "dsmc-enskog");

@@ -50,15 +50,7 @@ fn run_directory_holds_config_profiles_summary_and_checkpoint() {
     let cfg = config("case2_small.toml");
     let d = tmpdir("layout");
     ok(run(&["--seed", "7", "--out"], &[&d, &cfg]));
-    for f in [
-        "config.toml",
-        "profiles.csv",
-        "summary.json",
-        "checkpoint.json",
-        "blocks.json",
-    ] {
-        assert!(d.join(f).exists(), "{f} missing");
-    }
+    common::assert_run_files(&d);
     // The effective config records the seed and re-validates.
     let eff = std::fs::read_to_string(d.join("config.toml")).unwrap();
     assert!(eff.contains("seed = 7"), "{eff}");

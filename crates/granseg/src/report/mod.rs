@@ -284,14 +284,9 @@ pub fn build(
         let raw = raw_points(s, &runs, outcomes, &s.measure);
         for c in &s.table {
             for (_, params, m, run) in raw_points(s, &runs, outcomes, &c.measure) {
-                companions.push(TableRow {
-                    series: c.label.clone(),
-                    params: fmt_params(&params),
-                    quantity: c.measure.clone(),
-                    sim: m,
-                    theory: compare(&c.compare, &params),
-                    run,
-                });
+                companions.push(table_row(
+                    &c.label, &c.measure, &c.compare, &params, &m, &run,
+                ));
             }
         }
         for run in &runs {
@@ -309,14 +304,7 @@ pub fn build(
             PlotKind::Profile => {
                 // Table: the measured quantity (Lambda) per species, from the summaries.
                 for (_, params, m, run) in &raw {
-                    table.push(TableRow {
-                        series: s.label.clone(),
-                        params: fmt_params(params),
-                        quantity: s.measure.clone(),
-                        sim: m.clone(),
-                        theory: compare(&s.compare, params),
-                        run: run.clone(),
-                    });
+                    table.push(table_row(&s.label, &s.measure, &s.compare, params, m, run));
                 }
                 // Figure: per run and species, the cells' (ln T, ln(n0/n)) and the bulk fit.
                 let markers = [
@@ -412,14 +400,7 @@ pub fn build(
                             run: run.clone(),
                         });
                     }
-                    table.push(TableRow {
-                        series: s.label.clone(),
-                        params: fmt_params(params),
-                        quantity: s.measure.clone(),
-                        sim: m.clone(),
-                        theory: compare(&s.compare, params),
-                        run: run.clone(),
-                    });
+                    table.push(table_row(&s.label, &s.measure, &s.compare, params, m, run));
                 }
                 if !pts.is_empty() {
                     fig.points.push(Points {
@@ -598,6 +579,26 @@ fn raw_points(
         }
     }
     raw
+}
+
+/// The table row of one simulation point: series `label`, the measured quantity, its
+/// value and the theory values of `quantities` at the point's parameters.
+fn table_row(
+    label: &str,
+    measure: &str,
+    quantities: &[String],
+    params: &BTreeMap<String, toml::Value>,
+    sim: &Result<Measurement, String>,
+    run: &str,
+) -> TableRow {
+    TableRow {
+        series: label.to_string(),
+        params: fmt_params(params),
+        quantity: measure.to_string(),
+        sim: sim.clone(),
+        theory: compare(quantities, params),
+        run: run.to_string(),
+    }
 }
 
 /// The theory values of the quantities `quantities` at `params`.

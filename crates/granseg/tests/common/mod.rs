@@ -66,3 +66,16 @@ pub fn assert_same_run(a: &Path, b: &Path, sessions: u64) {
     assert_eq!(sb["run"]["sessions"], sessions);
     assert_eq!(sa["run"]["steps"], sb["run"]["steps"]);
 }
+
+/// The files of a finished run directory are all there.
+pub fn assert_run_files(dir: &Path) {
+    for f in [
+        "config.toml",
+        "profiles.csv",
+        "summary.json",
+        "checkpoint.json",
+        "blocks.json",
+    ] {
+        assert!(dir.join(f).exists(), "{f} missing in {}", dir.display());
+    }
+}

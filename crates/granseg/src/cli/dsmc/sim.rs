@@ -55,110 +55,83 @@ pub trait DsmcEngine {
     fn empty_series(&self) -> ProfileSeries;
 }
 
+/// The [`DsmcEngine`] methods that both engines have under the same name: forwarded to
+/// the inherent method of `$engine`.
+macro_rules! forward_engine_methods {
+    ($engine:ty) => {
+        fn step_count(&self) -> u64 {
+            <$engine>::step_count(self)
+        }
+        fn time(&self) -> f64 {
+            <$engine>::time(self)
+        }
+        fn derived(&self) -> &Derived {
+            <$engine>::derived(self)
+        }
+        fn config(&self) -> &DsmcConfig {
+            <$engine>::config(self)
+        }
+        fn collisions(&self) -> u64 {
+            self.totals().collisions
+        }
+        fn monitor_history(&self) -> &[MonitorRecord] {
+            <$engine>::monitor_history(self)
+        }
+        fn steady_state(&self) -> SteadyState {
+            <$engine>::steady_state(self)
+        }
+        fn start_sampling(&mut self) {
+            <$engine>::start_sampling(self)
+        }
+        fn steps_per_block(&self) -> u64 {
+            <$engine>::steps_per_block(self)
+        }
+        fn block_steps(&self) -> u64 {
+            <$engine>::block_steps(self)
+        }
+        fn take_block(&mut self) -> BlockProfile {
+            <$engine>::take_block(self)
+        }
+        fn empty_series(&self) -> ProfileSeries {
+            <$engine>::empty_series(self)
+        }
+    };
+}
+
 impl DsmcEngine for Dsmc {
     type State = DsmcState;
     const NAME: &'static str = "dsmc";
+    forward_engine_methods!(Dsmc);
     fn state(&self) -> DsmcState {
         Dsmc::state(self)
     }
     fn step_once(&mut self) {
         self.step();
     }
-    fn step_count(&self) -> u64 {
-        Dsmc::step_count(self)
-    }
-    fn time(&self) -> f64 {
-        Dsmc::time(self)
-    }
-    fn derived(&self) -> &Derived {
-        Dsmc::derived(self)
-    }
-    fn config(&self) -> &DsmcConfig {
-        Dsmc::config(self)
-    }
-    fn collisions(&self) -> u64 {
-        self.totals().collisions
-    }
-    fn monitor_history(&self) -> &[MonitorRecord] {
-        Dsmc::monitor_history(self)
-    }
-    fn steady_state(&self) -> SteadyState {
-        Dsmc::steady_state(self)
-    }
     fn steps_per_mean_free_time(&self) -> f64 {
         Dsmc::steps_per_mean_free_time(self) as f64
     }
-    fn start_sampling(&mut self) {
-        Dsmc::start_sampling(self)
-    }
     fn wall_speeds(&self) -> [f64; 2] {
         Dsmc::wall_speeds(self)
-    }
-    fn steps_per_block(&self) -> u64 {
-        Dsmc::steps_per_block(self)
-    }
-    fn block_steps(&self) -> u64 {
-        Dsmc::block_steps(self)
-    }
-    fn take_block(&mut self) -> BlockProfile {
-        Dsmc::take_block(self)
-    }
-    fn empty_series(&self) -> ProfileSeries {
-        Dsmc::empty_series(self)
     }
 }
 
 impl DsmcEngine for EnskogRun {
     type State = EnskogState;
     const NAME: &'static str = ENSKOG_ENGINE;
+    forward_engine_methods!(EnskogRun);
     fn state(&self) -> EnskogState {
         EnskogRun::state(self)
     }
     fn step_once(&mut self) {
         self.advance(1);
     }
-    fn step_count(&self) -> u64 {
-        EnskogRun::step_count(self)
-    }
-    fn time(&self) -> f64 {
-        EnskogRun::time(self)
-    }
-    fn derived(&self) -> &Derived {
-        EnskogRun::derived(self)
-    }
-    fn config(&self) -> &DsmcConfig {
-        EnskogRun::config(self)
-    }
-    fn collisions(&self) -> u64 {
-        self.totals().collisions
-    }
-    fn monitor_history(&self) -> &[MonitorRecord] {
-        EnskogRun::monitor_history(self)
-    }
-    fn steady_state(&self) -> SteadyState {
-        EnskogRun::steady_state(self)
-    }
     fn steps_per_mean_free_time(&self) -> f64 {
         let dv = EnskogRun::derived(self);
         dv.mean_free_time / dv.dt
     }
-    fn start_sampling(&mut self) {
-        EnskogRun::start_sampling(self)
-    }
     fn wall_speeds(&self) -> [f64; 2] {
         enskog_wall_speeds(EnskogRun::config(self))
-    }
-    fn steps_per_block(&self) -> u64 {
-        EnskogRun::steps_per_block(self)
-    }
-    fn block_steps(&self) -> u64 {
-        EnskogRun::block_steps(self)
-    }
-    fn take_block(&mut self) -> BlockProfile {
-        EnskogRun::take_block(self)
-    }
-    fn empty_series(&self) -> ProfileSeries {
-        EnskogRun::empty_series(self)
     }
 }
 
