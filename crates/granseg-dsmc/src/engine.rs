@@ -50,33 +50,9 @@ pub struct Totals {
     pub wall_hits: u64,
 }
 
-/// One record of the internal monitor (every `numerics.monitor_interval`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct MonitorRecord {
-    /// Time at the end of the interval (reduced units).
-    pub time: f64,
-    /// Mean kinetic energy per gas particle over the interval, `<|v|^2>/2`.
-    pub energy: f64,
-    /// Upper wall speed `U+` during the interval.
-    pub wall_speed: f64,
-    /// Case II: bulk viscous heating over bulk dissipation, `-P_xy dU_x/dy / D` (NaN-free: 0 if undefined).
-    pub heating_ratio: f64,
-}
-
-/// Result of the steady-state test.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct SteadyState {
-    /// Steady (or the maximum transient is exhausted).
-    pub steady: bool,
-    /// Relative change of the mean energy between the last two triples of monitor intervals.
-    pub energy_change: f64,
-    /// Case II: relative change of the wall speed over the last three intervals (0 otherwise).
-    pub wall_speed_change: f64,
-    /// Time elapsed in mean free times.
-    pub time_mft: f64,
-    /// Whether the maximum transient time was reached.
-    pub timed_out: bool,
-}
+/// The transient monitor records and the steady-state result, shared with the MD engine
+/// (`granseg_analysis::monitor`).
+pub use granseg_analysis::monitor::{MonitorRecord, SteadyState};
 
 /// Positions and velocities of one particle set (velocities flattened, `D` per particle).
 /// Between steps the particles have already made the next free flight and are
