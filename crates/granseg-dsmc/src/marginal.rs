@@ -114,7 +114,11 @@ impl MarginalSpec {
     /// (`docs/derivations/enskog_dsmc_validation.md`: `dt <= 0.02` dilute mean
     /// free times and cells `<= 0.3 sigma`): 48 cells (0.29 sigma),
     /// `dt = 0.02`; 30000 gas particles and 12000 impurities per species,
-    /// 30 mean free times of transient and 48 blocks of 5.
+    /// 200 mean free times of transient (gas, then again after the impurities
+    /// are re-placed on it: large heavy impurities relax over about 100 mean
+    /// free times at `h = 12`, and 30 + 30 underestimated `|Lambda|` of
+    /// `omega = 2, mu = 2.4` by a third, `enskog_dsmc_validation.md` section
+    /// 7.3) and 48 blocks of 5.
     pub fn fig4(omega: f64) -> Self {
         MarginalSpec {
             d: 3,
@@ -130,7 +134,7 @@ impl MarginalSpec {
             dt: 0.02,
             block_time: 5.0,
             blocks: 48,
-            transient: 30.0,
+            transient: 200.0,
             wall_margin: 2.0,
             z_resolved: 2.0,
         }
