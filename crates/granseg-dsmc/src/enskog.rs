@@ -683,8 +683,11 @@ impl<const D: usize> EnskogSlab<D> {
     /// then relaxes from `n0 ~ n` (a deviation of order `Lambda Delta ln T`)
     /// instead of from a uniform `n0` (order `Delta ln T`), which is slow for
     /// slowly diffusing (heavy or large) impurities, relaxation time
-    /// `h^2/(pi^2 D0)`. Tracer limit: the gas is not affected. Any residual
-    /// under-relaxation biases `Lambda` towards 0, never towards a theory.
+    /// `h^2/(pi^2 D0)`. Tracer limit: the gas is not affected. Large heavy
+    /// impurities still need long transients (about 100 mean free times at
+    /// `h = 12`, `omega = 2`, `phi = 0.1`), and their residual bias is not
+    /// only towards `Lambda = 0` (`docs/derivations/enskog_dsmc_validation.md`
+    /// section 7.3).
     pub fn place_impurities_on_gas(&mut self) {
         let n = self.gas.y.len();
         if n == 0 {
