@@ -74,6 +74,19 @@ pub struct LineFit {
 }
 
 impl LineFit {
+    /// Where the line crosses zero, `x0 = -a/b`, with the delta-method error
+    /// `var x0 = (var a + x0^2 var b + 2 x0 cov(a, b))/b^2`; `None` for a zero slope.
+    pub fn zero(&self) -> Option<Estimate> {
+        let (a, b) = (self.intercept, self.slope);
+        if b.value == 0.0 || !b.value.is_finite() {
+            return None;
+        }
+        let x0 = -a.value / b.value;
+        let var = (a.error * a.error + x0 * x0 * b.error * b.error + 2.0 * x0 * self.covariance)
+            / (b.value * b.value);
+        Some(Estimate::new(x0, var.max(0.0).sqrt()))
+    }
+
     /// `chi^2/dof` (NaN when `dof = 0`).
     pub fn reduced_chi2(&self) -> f64 {
         if self.dof == 0 {

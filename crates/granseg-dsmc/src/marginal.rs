@@ -376,15 +376,7 @@ fn line_zero(p: &[SpeciesLambda]) -> Option<Estimate> {
     } else {
         None
     };
-    let f = fit_line(&x, &y, sig).ok()?;
-    let (a, b) = (f.intercept, f.slope);
-    if b.value == 0.0 {
-        return None;
-    }
-    let m = -a.value / b.value;
-    let var = (a.error * a.error + m * m * b.error * b.error + 2.0 * m * f.covariance)
-        / (b.value * b.value);
-    Some(Estimate::new(m, var.max(0.0).sqrt()))
+    fit_line(&x, &y, sig).ok()?.zero()
 }
 
 /// `count` mass ratios evenly spaced in `ln mu` strictly inside `(lo, hi)`.

@@ -7,7 +7,8 @@
 //! Environment of the ignored tests (all optional):
 //! `FP_PHI` (0.1), `FP_RESOLUTION` = "dt cells" (0.02 48), `FP_PARTICLES`
 //! (gas), `FP_IMPURITIES` (per species), `FP_REPLICAS`, `FP_BLOCKS`,
-//! `FP_TRANSIENT`, `FP_SEED`, `FP_SPECIES` = "omega mu omega mu ..." and
+//! `FP_TRANSIENT`, `FP_SEED`, `FP_SPECIES` = "omega mu omega mu ...", `FP_TEMPERATURE_RATIO`
+//! (T+/T-, 3), `FP_H` (width in dilute mean free paths, 12) and
 //! `FP_CASE` = "case_i" | "fourier" (identical impurity only).
 
 use granseg_analysis::stats::Estimate;
@@ -43,6 +44,8 @@ fn spec_from_env(particles: u64, per_species: u64, blocks: usize) -> MarginalSpe
     s.impurities_per_species = env_f("FP_IMPURITIES", per_species as f64) as u64;
     s.blocks = env_f("FP_BLOCKS", blocks as f64) as usize;
     s.transient = env_f("FP_TRANSIENT", 30.0);
+    s.temperature_ratio = env_f("FP_TEMPERATURE_RATIO", s.temperature_ratio);
+    s.h_mean_free_paths = env_f("FP_H", s.h_mean_free_paths);
     s
 }
 

@@ -701,37 +701,84 @@ pub fn profile_points(
     Ok((pts, fit))
 }
 
-/// Where a measured quantity changes sign along a scanned parameter: linear interpolation
-/// in `ln a` (all `a > 0`) or in `a`, between the first bracketing pair of points whose
-/// values have opposite signs; the error propagates the two error bars:
-/// `a* = a1 + (a2 - a1) L1/(L1 - L2)`, `da*/dL1 = -(a2 - a1) L2/(L1 - L2)^2`,
-/// `da*/dL2 = (a2 - a1) L1/(L1 - L2)^2` (in the interpolation variable).
+/// Where a measured quantity changes sign along a scanned parameter (`points` sorted by the
+/// parameter `a`; interpolation variable `u = ln a` when all `a > 0`, else `u = a`).
+///
+/// Robust to noise crossings: a weighted straight line `L = c0 + c1 u` is fitted to all points
+/// and its zero `u0` located; the line is then refitted to the points with `|u - u0| <= 1.5`
+/// (at least the three nearest to `u0`), twice, and the crossing is the zero of that local line
+/// with the delta-method error of [`granseg_analysis::fit::LineFit::zero`]. A sign change
+/// between two neighbouring points of the scan that are both within their error bars of zero
+/// no longer decides the answer (the first bracketing pair did: a noisy quick run put the
+/// identical impurity's crossing at mu = 0.46). Falls back to the linear interpolation
+/// between the first bracketing pair, `a* = a1 + (a2 - a1) L1/(L1 - L2)` with the two error
+/// bars propagated, when a fit is impossible or its zero leaves the scanned range. `None`
+/// when the values never change sign.
 pub fn zero_crossing(points: &[(f64, Measurement)]) -> Option<Measurement> {
     let log = points.iter().all(|p| p.0 > 0.0);
     let tr = |a: f64| if log { a.ln() } else { a };
     let inv = |u: f64| if log { u.exp() } else { u };
-    for w in points.windows(2) {
-        let (a1, m1) = (w[0].0, w[0].1);
-        let (a2, m2) = (w[1].0, w[1].1);
-        if m1.value == 0.0 {
-            return Some(Measurement {
-                value: a1,
-                error: f64::NAN,
-            });
+    let bracket = points
+        .windows(2)
+        .find(|w| w[0].1.value == 0.0 || w[0].1.value * w[1].1.value < 0.0)?;
+    let to_measurement = |u: f64, du: f64| {
+        let value = inv(u);
+        Measurement {
+            value,
+            error: if log { value * du } else { du },
         }
-        if m1.value * m2.value < 0.0 {
-            let (u1, u2) = (tr(a1), tr(a2));
-            let den = m1.value - m2.value;
-            let u = u1 + (u2 - u1) * m1.value / den;
-            let d1 = -(u2 - u1) * m2.value / (den * den);
-            let d2 = (u2 - u1) * m1.value / (den * den);
-            let du = ((d1 * m1.error).powi(2) + (d2 * m2.error).powi(2)).sqrt();
-            let value = inv(u);
-            let error = if log { value * du } else { du };
-            return Some(Measurement { value, error });
+    };
+    let u: Vec<f64> = points.iter().map(|p| tr(p.0)).collect();
+    let (u_lo, u_hi) = (u[0], u[u.len() - 1]);
+    let fit_zero = |idx: &[usize]| {
+        let x: Vec<f64> = idx.iter().map(|&i| u[i]).collect();
+        let y: Vec<f64> = idx.iter().map(|&i| points[i].1.value).collect();
+        let e: Vec<f64> = idx.iter().map(|&i| points[i].1.error).collect();
+        let sig = e.iter().all(|v| *v > 0.0 && v.is_finite());
+        granseg_analysis::fit::fit_line(&x, &y, sig.then_some(e.as_slice()))
+            .ok()?
+            .zero()
+            .filter(|z| z.value.is_finite() && z.value >= u_lo && z.value <= u_hi)
+    };
+    const HALF_WIDTH: f64 = 1.5;
+    let all: Vec<usize> = (0..points.len()).collect();
+    let mut zero = if points.len() >= 3 {
+        fit_zero(&all)
+    } else {
+        None
+    };
+    for _ in 0..2 {
+        let Some(z) = zero else { break };
+        let mut near: Vec<usize> = all
+            .iter()
+            .copied()
+            .filter(|&i| (u[i] - z.value).abs() <= HALF_WIDTH)
+            .collect();
+        if near.len() < 3 {
+            let mut by_distance = all.clone();
+            by_distance.sort_by(|&i, &j| (u[i] - z.value).abs().total_cmp(&(u[j] - z.value).abs()));
+            near = by_distance.into_iter().take(3).collect();
         }
+        zero = fit_zero(&near).or(Some(z));
     }
-    None
+    if let Some(z) = zero {
+        return Some(to_measurement(z.value, z.error));
+    }
+    let (a1, m1) = (bracket[0].0, bracket[0].1);
+    let (a2, m2) = (bracket[1].0, bracket[1].1);
+    if m1.value == 0.0 {
+        return Some(Measurement {
+            value: a1,
+            error: f64::NAN,
+        });
+    }
+    let (u1, u2) = (tr(a1), tr(a2));
+    let den = m1.value - m2.value;
+    let uz = u1 + (u2 - u1) * m1.value / den;
+    let d1 = -(u2 - u1) * m2.value / (den * den);
+    let d2 = (u2 - u1) * m1.value / (den * den);
+    let du = ((d1 * m1.error).powi(2) + (d2 * m2.error).powi(2)).sqrt();
+    Some(to_measurement(uz, du))
 }
 
 /// CSV column names of a recipe's data file: `series, kind, <x quantity>, <y quantity>,
@@ -1053,6 +1100,46 @@ mod tests {
         assert!((c.value - 2.0).abs() < 1e-12, "{c:?}");
         assert!(c.error > 0.0);
         assert!(zero_crossing(&pts[..2]).is_none());
+    }
+
+    #[test]
+    fn zero_crossing_ignores_a_noise_crossing() {
+        // L = 0.5 ln(a) (zero at a = 1) on the fig4 scan, with one point near zero of the wrong
+        // sign at a = 1/2 (a noise crossing within its error bar): the first bracketing pair
+        // would give a ~ 0.35; the local line fit stays at 1 within its error.
+        let scan = [0.0625f64, 0.125, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0];
+        let pts: Vec<_> = scan
+            .iter()
+            .map(|&a| {
+                let v = if a == 0.5 { 0.05 } else { 0.5 * a.ln() };
+                (
+                    a,
+                    Measurement {
+                        value: v,
+                        error: 0.1,
+                    },
+                )
+            })
+            .collect();
+        let c = zero_crossing(&pts).unwrap();
+        assert!(
+            (c.value - 1.0).abs() < 2.0 * c.error && (c.value - 1.0).abs() < 0.3,
+            "{c:?}"
+        );
+        // The exact line through the same scan: exactly 1.
+        let exact: Vec<_> = scan
+            .iter()
+            .map(|&a| {
+                (
+                    a,
+                    Measurement {
+                        value: 0.5 * a.ln(),
+                        error: 0.1,
+                    },
+                )
+            })
+            .collect();
+        assert!((zero_crossing(&exact).unwrap().value - 1.0).abs() < 1e-12);
     }
 
     #[test]
