@@ -704,23 +704,21 @@ pub fn profile_points(
 /// Where a measured quantity changes sign along a scanned parameter (`points` sorted by the
 /// parameter `a`; interpolation variable `u = ln a` when all `a > 0`, else `u = a`).
 ///
-/// Robust to noise crossings: a weighted straight line `L = c0 + c1 u` is fitted to all points
-/// and its zero `u0` located; the line is then refitted to the points with `|u - u0| <= 1.5`
-/// (at least the three nearest to `u0`), twice, and the crossing is the zero of that local line
-/// with the delta-method error of [`granseg_analysis::fit::LineFit::zero`]. A sign change
-/// between two neighbouring points of the scan that are both within their error bars of zero
-/// no longer decides the answer (the first bracketing pair did: a noisy quick run put the
-/// identical impurity's crossing at mu = 0.46). Falls back to the linear interpolation
-/// between the first bracketing pair, `a* = a1 + (a2 - a1) L1/(L1 - L2)` with the two error
-/// bars propagated, when a fit is impossible or its zero leaves the scanned range. `None`
-/// when the values never change sign.
+/// Robust to noise crossings: every bracketing pair (neighbours of opposite sign) is a
+/// candidate; from its midpoint a weighted straight line `L = c0 + c1 u` is fitted to the points
+/// with `|u - u0| <= 1.5` (at least the three nearest), and refitted twice around its own zero
+/// `u0`. Of the candidates whose zero stays inside the scan, the one whose local slope is the
+/// most significant (`|c1|/err c1`) is the crossing, with the delta-method error of
+/// [`granseg_analysis::fit::LineFit::zero`]. A sign flip of one noisy point near zero, or a
+/// wiggle where the quantity has saturated, no longer decides the answer (the first bracketing
+/// pair did: a noisy quick run put the identical impurity's root at mu = 0.46). Falls back to
+/// the linear interpolation between the first bracketing pair,
+/// `a* = a1 + (a2 - a1) L1/(L1 - L2)` with the two error bars propagated, when no local fit is
+/// possible. `None` when the values never change sign.
 pub fn zero_crossing(points: &[(f64, Measurement)]) -> Option<Measurement> {
     let log = points.iter().all(|p| p.0 > 0.0);
     let tr = |a: f64| if log { a.ln() } else { a };
     let inv = |u: f64| if log { u.exp() } else { u };
-    let bracket = points
-        .windows(2)
-        .find(|w| w[0].1.value == 0.0 || w[0].1.value * w[1].1.value < 0.0)?;
     let to_measurement = |u: f64, du: f64| {
         let value = inv(u);
         Measurement {
@@ -729,49 +727,52 @@ pub fn zero_crossing(points: &[(f64, Measurement)]) -> Option<Measurement> {
         }
     };
     let u: Vec<f64> = points.iter().map(|p| tr(p.0)).collect();
-    let (u_lo, u_hi) = (u[0], u[u.len() - 1]);
-    let fit_zero = |idx: &[usize]| {
-        let x: Vec<f64> = idx.iter().map(|&i| u[i]).collect();
-        let y: Vec<f64> = idx.iter().map(|&i| points[i].1.value).collect();
-        let e: Vec<f64> = idx.iter().map(|&i| points[i].1.error).collect();
-        let sig = e.iter().all(|v| *v > 0.0 && v.is_finite());
-        granseg_analysis::fit::fit_line(&x, &y, sig.then_some(e.as_slice()))
-            .ok()?
-            .zero()
-            .filter(|z| z.value.is_finite() && z.value >= u_lo && z.value <= u_hi)
-    };
-    const HALF_WIDTH: f64 = 1.5;
-    let all: Vec<usize> = (0..points.len()).collect();
-    let mut zero = if points.len() >= 3 {
-        fit_zero(&all)
-    } else {
-        None
-    };
-    for _ in 0..2 {
-        let Some(z) = zero else { break };
-        let mut near: Vec<usize> = all
-            .iter()
-            .copied()
-            .filter(|&i| (u[i] - z.value).abs() <= HALF_WIDTH)
-            .collect();
-        if near.len() < 3 {
-            let mut by_distance = all.clone();
-            by_distance.sort_by(|&i, &j| (u[i] - z.value).abs().total_cmp(&(u[j] - z.value).abs()));
-            near = by_distance.into_iter().take(3).collect();
-        }
-        zero = fit_zero(&near).or(Some(z));
-    }
-    if let Some(z) = zero {
-        return Some(to_measurement(z.value, z.error));
-    }
-    let (a1, m1) = (bracket[0].0, bracket[0].1);
-    let (a2, m2) = (bracket[1].0, bracket[1].1);
-    if m1.value == 0.0 {
+    let brackets: Vec<usize> = (0..points.len().saturating_sub(1))
+        .filter(|&i| points[i].1.value == 0.0 || points[i].1.value * points[i + 1].1.value < 0.0)
+        .collect();
+    let first = *brackets.first()?;
+    if points[first].1.value == 0.0 {
         return Some(Measurement {
-            value: a1,
+            value: points[first].0,
             error: f64::NAN,
         });
     }
+    let (u_lo, u_hi) = (u[0], u[u.len() - 1]);
+    // Local weighted line around `centre`: (zero, slope significance).
+    let local_fit = |centre: f64| {
+        let mut near: Vec<usize> = (0..points.len())
+            .filter(|&i| (u[i] - centre).abs() <= 1.5)
+            .collect();
+        if near.len() < 3 {
+            let mut by_distance: Vec<usize> = (0..points.len()).collect();
+            by_distance.sort_by(|&i, &j| (u[i] - centre).abs().total_cmp(&(u[j] - centre).abs()));
+            near = by_distance.into_iter().take(3).collect();
+        }
+        let x: Vec<f64> = near.iter().map(|&i| u[i]).collect();
+        let y: Vec<f64> = near.iter().map(|&i| points[i].1.value).collect();
+        let e: Vec<f64> = near.iter().map(|&i| points[i].1.error).collect();
+        let sig = e.iter().all(|v| *v > 0.0 && v.is_finite());
+        let f = granseg_analysis::fit::fit_line(&x, &y, sig.then_some(e.as_slice())).ok()?;
+        let z = f
+            .zero()
+            .filter(|z| z.value.is_finite() && z.value >= u_lo && z.value <= u_hi)?;
+        Some((z, (f.slope.value / f.slope.error).abs()))
+    };
+    let best = brackets
+        .iter()
+        .filter_map(|&i| {
+            let mut fit = local_fit(0.5 * (u[i] + u[i + 1]))?;
+            for _ in 0..2 {
+                fit = local_fit(fit.0.value).unwrap_or(fit);
+            }
+            Some(fit)
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some((z, _)) = best {
+        return Some(to_measurement(z.value, z.error));
+    }
+    let (a1, m1) = (points[first].0, points[first].1);
+    let (a2, m2) = (points[first + 1].0, points[first + 1].1);
     let (u1, u2) = (tr(a1), tr(a2));
     let den = m1.value - m2.value;
     let uz = u1 + (u2 - u1) * m1.value / den;
@@ -1140,6 +1141,27 @@ mod tests {
             })
             .collect();
         assert!((zero_crossing(&exact).unwrap().value - 1.0).abs() < 1e-12);
+        // A saturating quantity (tanh of ln a, zero at a = 1) with a wiggle of the wrong sign
+        // where it has saturated (a = 4): the steep crossing at 1 is taken.
+        let sat: Vec<_> = scan
+            .iter()
+            .map(|&a| {
+                let v = if a == 4.0 {
+                    -0.05
+                } else {
+                    0.3 * (2.0 * a.ln()).tanh()
+                };
+                (
+                    a,
+                    Measurement {
+                        value: v,
+                        error: 0.03,
+                    },
+                )
+            })
+            .collect();
+        let c = zero_crossing(&sat).unwrap();
+        assert!((c.value - 1.0).abs() < 0.15, "{c:?}");
     }
 
     #[test]
