@@ -64,8 +64,14 @@
 //!    step leaves a transient that biases `r_j` towards the previous hold:
 //!    measured, 0.005-0.008 too low after a 3% step. When `|r_j| <= 2 err_j`
 //!    but `> tol`, the hold was too short to decide; the next hold is twice
-//!    as long (at most 4 times `hold_time`). After a small step only the first
-//!    third of a hold is discarded. After [`MAX_HOLDS`] holds the controller
+//!    as long. After a small step only the first third of a hold is
+//!    discarded. **Adaptive hold** (the slab relaxes more slowly than a hold,
+//!    as at alpha = 0.6 with the default hold): if `r` still drifts after the
+//!    first third of a hold (least-squares change across it larger than
+//!    `tol` and than twice its error), the hold is lengthened by half and
+//!    continues; if a secant step overshoots (`r` changes sign, both holds
+//!    significant, `|r|` not halved) the next holds are twice as long. Hold
+//!    lengths stay at most [`MAX_HOLD_SCALE`] times `hold_time`. After [`MAX_HOLDS`] holds the controller
 //!    takes the last secant step, freezes, and lets the slab relax for two
 //!    thirds of a hold ([`ShearController::ready_time`]).
 //!
@@ -81,6 +87,10 @@ use serde::{Deserialize, Serialize};
 
 /// Holds after which the controller freezes whatever the balance.
 pub const MAX_HOLDS: usize = 10;
+
+/// Longest hold, in units of `drive.hold_time` (reached by doubling noisy
+/// holds or by lengthening drifting ones).
+pub const MAX_HOLD_SCALE: f64 = 8.0;
 
 /// Bulk energy balance of the gas measured on one profile (reduced units,
 /// per unit area of the walls).
@@ -340,18 +350,55 @@ impl ShearController {
         self.phase_start = time;
     }
 
-    /// Intervals of the current hold that count (last third).
-    fn hold_values(&self) -> Vec<(f64, f64)> {
+    /// Intervals of the current hold that count (after the discarded part):
+    /// `(time, r, ln R)`.
+    fn hold_values(&self) -> Vec<(f64, f64, f64)> {
         let t_keep = self.phase_start + self.discard * self.settings.hold_time * self.hold_scale;
-        self.records
+        self.hold_series()
+            .into_iter()
+            .filter(|x| x.0 > t_keep + 1e-12)
+            .collect()
+    }
+
+    /// Every interval of the current hold: `(time, r, ln R)`, in time order.
+    fn hold_series(&self) -> Vec<(f64, f64, f64)> {
+        let mut v: Vec<(f64, f64, f64)> = self
+            .records
             .iter()
             .rev()
             .take_while(|r| r.time > self.phase_start)
-            .filter(|r| r.time > t_keep + 1e-12)
-            .filter_map(|r| r.balance)
-            .filter(|b| b.ratio() > 0.0 && b.ratio().is_finite())
-            .map(|b| (b.relative_heat_flux_change(), b.ratio().ln()))
-            .collect()
+            .filter_map(|r| r.balance.map(|b| (r.time, b)))
+            .filter(|(_, b)| b.ratio() > 0.0 && b.ratio().is_finite())
+            .map(|(t, b)| (t, b.relative_heat_flux_change(), b.ratio().ln()))
+            .collect();
+        v.reverse();
+        v
+    }
+
+    /// Change of `r` across the kept part of a hold, `slope * (t_last - t_first)`
+    /// of the least-squares line of `r` against time, and its error (the
+    /// slope's standard error inflated by `sqrt(3)` for the correlation of
+    /// the interval values, as for the mean). `None` with fewer than 4 values.
+    fn hold_drift(v: &[(f64, f64, f64)]) -> Option<(f64, f64)> {
+        if v.len() < 4 {
+            return None;
+        }
+        let m = v.len() as f64;
+        let tm = v.iter().map(|x| x.0).sum::<f64>() / m;
+        let rm = v.iter().map(|x| x.1).sum::<f64>() / m;
+        let sxx: f64 = v.iter().map(|x| (x.0 - tm).powi(2)).sum();
+        let sxy: f64 = v.iter().map(|x| (x.0 - tm) * (x.1 - rm)).sum();
+        if sxx <= 0.0 {
+            return None;
+        }
+        let slope = sxy / sxx;
+        let res: f64 = v
+            .iter()
+            .map(|x| (x.1 - rm - slope * (x.0 - tm)).powi(2))
+            .sum::<f64>()
+            / (m - 2.0);
+        let span = v[v.len() - 1].0 - v[0].0;
+        Some((slope * span, (3.0 * res / sxx).sqrt() * span))
     }
 
     fn finish_hold(&mut self, time: f64) {
@@ -361,16 +408,45 @@ impl ShearController {
             self.phase_start = time;
             return;
         }
+        // adaptive hold: r still drifting in the kept part means the slab has
+        // not relaxed at this U (relaxation slower than the hold, as at
+        // alpha = 0.6): lengthen this hold and the following ones
+        let len = self.settings.hold_time * self.hold_scale;
+        let late: Vec<(f64, f64, f64)> = self
+            .hold_series()
+            .into_iter()
+            .filter(|x| x.0 > self.phase_start + len / 3.0 + 1e-12)
+            .collect();
+        if let Some((drift, drift_err)) = Self::hold_drift(&late)
+            && drift.abs() > self.settings.tol.max(2.0 * drift_err)
+            && self.hold_scale < MAX_HOLD_SCALE
+        {
+            self.hold_scale = (1.5 * self.hold_scale).min(MAX_HOLD_SCALE);
+            return;
+        }
         let m = v.len() as f64;
-        let mean = v.iter().map(|x| x.0).sum::<f64>() / m;
-        let log_ratio = v.iter().map(|x| x.1).sum::<f64>() / m;
+        let mean = v.iter().map(|x| x.1).sum::<f64>() / m;
+        let log_ratio = v.iter().map(|x| x.2).sum::<f64>() / m;
         let var = if v.len() > 1 {
-            v.iter().map(|x| (x.0 - mean).powi(2)).sum::<f64>() / (m - 1.0)
+            v.iter().map(|x| (x.1 - mean).powi(2)).sum::<f64>() / (m - 1.0)
         } else {
             mean * mean
         };
         let err = (3.0 * var / m).sqrt();
         let x = self.wall_speed.ln();
+        // adaptive hold: a secant step that overshoots (the sign of r flips
+        // and |r| does not fall by half) means the previous hold had not
+        // relaxed (its transient entered the secant): hold twice as long
+        if let Some(prev) = self.holds.last() {
+            let significant = |r: f64, e: f64| r.abs() > self.settings.tol.max(2.0 * e);
+            if mean * prev.heat_flux_change < 0.0
+                && significant(mean, err)
+                && significant(prev.heat_flux_change, prev.heat_flux_change_error)
+                && mean.abs() > 0.5 * prev.heat_flux_change.abs()
+            {
+                self.hold_scale = (2.0 * self.hold_scale).min(MAX_HOLD_SCALE);
+            }
+        }
         // the step into this hold, as a change of r (its transient is not
         // fully gone: about 14% of it remains at the end of the hold)
         let step_in = self.holds.last().map_or(f64::INFINITY, |p| {
@@ -409,7 +485,7 @@ impl ShearController {
         }
         if mean.abs() <= 2.0 * err && step_in <= 2.0 * err {
             // consistent with the target but not within tol: hold longer
-            self.hold_scale = (2.0 * self.hold_scale).min(4.0);
+            self.hold_scale = (2.0 * self.hold_scale).min(MAX_HOLD_SCALE);
         }
         self.start_phase(ControlPhase::Hold, time);
     }
@@ -569,5 +645,75 @@ mod tests {
             serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
         assert_eq!(back, c);
         assert_eq!(back.ready_time, 10.0 + 20.0);
+    }
+}
+
+#[cfg(test)]
+mod lagged_plant {
+    use super::*;
+
+    /// A plant with a lag: `r` relaxes to `S ln(U/U*)` with time constant
+    /// `tau_r` (the slab's relaxation after a change of `U`), the measured
+    /// `r` carries Gaussian noise of standard deviation `noise` per monitor
+    /// interval (2.5 time units), and `ln R = r`. Returns the steady `r` at
+    /// the frozen speed (0 is the target), the number of holds and the time.
+    fn run(tau_r: f64, noise: f64, seed: u64) -> (f64, usize, f64) {
+        let st = ControlSettings {
+            gain: 0.5,
+            relax_time: 10.0,
+            hold_time: 40.0,
+            tol: 2e-3,
+        };
+        let (u_star, s) = (6.3_f64, 0.4);
+        let mut c = ShearController::new(st, 9.0, 0.0);
+        let mut r = s * (9.0_f64 / u_star).ln();
+        let (mut t, dt) = (0.0, 2.5);
+        let mut state = seed;
+        // Irwin-Hall sum of 12 uniforms from a 64-bit LCG (Knuth's constants)
+        let mut gauss = || {
+            let mut acc = 0.0;
+            for _ in 0..12 {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                acc += (state >> 11) as f64 / (1u64 << 53) as f64;
+            }
+            acc - 6.0
+        };
+        for _ in 0..4000 {
+            t += dt;
+            let target = s * (c.wall_speed / u_star).ln();
+            r = target + (r - target) * (-dt / tau_r).exp();
+            let rr = r + noise * gauss();
+            let b = BulkBalance {
+                heating: rr.exp(),
+                dissipation: 1.0,
+                heat_flux_change: rr,
+            };
+            c.update(t, Some(b));
+            if c.is_frozen() {
+                break;
+            }
+        }
+        (s * (c.wall_speed / u_star).ln(), c.holds.len(), t)
+    }
+
+    /// With relaxation times from an eighth of the hold to 1.5 holds the
+    /// controller freezes within 2.5 tol of the root. Without the adaptive
+    /// hold (drift and overshoot rules) all 10 slow cases (`tau_r` = 45,
+    /// 60) ran into the 10-hold cap and 6 of them froze beyond 2.5 tol, at
+    /// `|r|` up to 0.04 = 20 tol, as the DSMC did at alpha = 0.6 with the
+    /// default hold.
+    #[test]
+    fn converges_on_a_lagged_plant() {
+        for tau_r in [5.0, 20.0, 45.0, 60.0] {
+            for seed in 1..6 {
+                let (r, holds, t) = run(tau_r, 0.004, seed);
+                assert!(
+                    r.abs() <= 2.5 * 2e-3,
+                    "tau_r {tau_r} seed {seed}: r = {r}, {holds} holds, t = {t}"
+                );
+            }
+        }
     }
 }
