@@ -224,7 +224,64 @@ pub(crate) fn split_at_bounds<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Ve
 
 /// Flag of a particle whose flight in the step crosses a wall (set by the
 /// branch-free pass of [`BlockView::flight`], cleared when its wall flight is done).
-const WALL_FLAG: u8 = 2;
+const WALL_FLAG: u32 = 2;
+/// Flag of a particle outside its cell after the flight.
+const LEAVE_FLAG: u32 = 1;
+/// Flag of a position above its cell.
+const UP_FLAG: u32 = 4;
+
+/// `lo <= y < hi` (false for NaN), branch-free.
+#[inline(always)]
+fn within(y: Real, lo: Real, hi: Real) -> bool {
+    (y >= lo) & (y < hi)
+}
+
+/// [`LEAVE_FLAG`] if the stored position `y` is outside the cell
+/// `lo <= y < hi` (or NaN), [`UP_FLAG`] if `y >= hi`. Branch-free.
+#[inline(always)]
+fn cell_flags(y: Real, lo: Real, hi: Real) -> u32 {
+    (!within(y, lo, hi) as u32) | (((y >= hi) as u32) << 2)
+}
+
+/// Per-block work buffers of [`BlockView::flight`] (kept between steps to
+/// avoid reallocation; only their first entries are meaningful, lengths are
+/// kept apart): flags of the current cell, its leaver slots (all, down, up,
+/// further), and the down, up and further leavers of the previous cell.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct FlightScratch {
+    flags: Vec<u32>,
+    dn: Vec<u32>,
+    up: Vec<u32>,
+    far: Vec<u32>,
+    dn_prev: Vec<u32>,
+    up_prev: Vec<u32>,
+    far_prev: Vec<u32>,
+}
+
+/// Make `v` at least `n` long (new entries 0; never shrinks).
+#[inline]
+fn grow<T: Copy + Default>(v: &mut Vec<T>, n: usize) {
+    if v.len() < n {
+        v.resize(n, T::default());
+    }
+}
+
+impl FlightScratch {
+    fn bytes(&self) -> usize {
+        4 * self.flags.capacity()
+            + 4 * [
+                &self.dn,
+                &self.up,
+                &self.far,
+                &self.dn_prev,
+                &self.up_prev,
+                &self.far_prev,
+            ]
+            .iter()
+            .map(|v| v.capacity())
+            .sum::<usize>()
+    }
+}
 
 /// The slow path of [`free_flight`] (a wall is hit during the step).
 #[cold]
@@ -285,8 +342,8 @@ pub(crate) struct Particles<const D: usize> {
     out: Vec<Vec<Vec<Leaver<D>>>>,
     /// Number of leavers of the last free flight, `[source block][destination cell]`.
     arrivals: Vec<Vec<u32>>,
-    /// Per block: the leavers of a free flight that stay in the block.
-    stage: Vec<Vec<Leaver<D>>>,
+    /// Per block: work lists of the free flight.
+    scratch: Vec<FlightScratch>,
     /// The lists the next free flight writes (swapped with `out`, `arrivals` after it).
     out_next: Vec<Vec<Vec<Leaver<D>>>>,
     arrivals_next: Vec<Vec<u32>>,
@@ -309,7 +366,7 @@ pub(crate) struct BlockView<'a, const D: usize> {
     count: &'a mut [u32],
     holes: &'a mut Vec<u32>,
     hole_rng: &'a mut [[u32; 2]],
-    stage: &'a mut Vec<Leaver<D>>,
+    scratch: &'a mut FlightScratch,
     out: &'a mut Vec<Vec<Leaver<D>>>,
     arrivals: &'a mut Vec<u32>,
 }
@@ -367,7 +424,7 @@ impl<const D: usize> Particles<D> {
             hole_rng: vec![[0, 0]; nc],
             out: vec![vec![Vec::new(); nb]; nb],
             arrivals: vec![vec![0; nc]; nb],
-            stage: vec![Vec::new(); nb],
+            scratch: vec![FlightScratch::default(); nb],
             out_next: vec![vec![Vec::new(); nb]; nb],
             arrivals_next: vec![vec![0; nc]; nb],
             mass,
@@ -395,9 +452,9 @@ impl<const D: usize> Particles<D> {
             .iter()
             .chain(&self.out_next)
             .flatten()
-            .chain(&self.stage)
             .map(|l| l.capacity() * std::mem::size_of::<Leaver<D>>())
-            .sum();
+            .sum::<usize>()
+            + self.scratch.iter().map(|k| k.bytes()).sum::<usize>();
         let holes: usize = self.holes.iter().map(|h| h.capacity() * 4).sum();
         let arr: usize = self
             .arrivals
@@ -437,25 +494,27 @@ impl<const D: usize> Particles<D> {
             .zip(vs)
             .zip(counts)
             .zip(hr)
-            .zip(self.holes.iter_mut().zip(self.stage.iter_mut()))
+            .zip(self.holes.iter_mut().zip(self.scratch.iter_mut()))
             .zip(self.out_next.iter_mut().zip(self.arrivals_next.iter_mut()))
             .enumerate()
             .map(
-                |(b, (((((y, v), count), hole_rng), (holes, stage)), (out, arrivals)))| BlockView {
-                    b,
-                    prev,
-                    c0: grid.block_start[b],
-                    c1: grid.block_start[b + 1],
-                    slot0: bounds[b],
-                    y,
-                    v,
-                    base,
-                    count,
-                    holes,
-                    hole_rng,
-                    stage,
-                    out,
-                    arrivals,
+                |(b, (((((y, v), count), hole_rng), (holes, scratch)), (out, arrivals)))| {
+                    BlockView {
+                        b,
+                        prev,
+                        c0: grid.block_start[b],
+                        c1: grid.block_start[b + 1],
+                        slot0: bounds[b],
+                        y,
+                        v,
+                        base,
+                        count,
+                        holes,
+                        hole_rng,
+                        scratch,
+                        out,
+                        arrivals,
+                    }
                 },
             )
             .collect()
@@ -667,10 +726,17 @@ impl<const D: usize> BlockView<'_, D> {
         }
     }
 
-    /// Free flight over `dt` of the particles of this block; the leavers
-    /// leave holes and are copied to the lists of their destination blocks.
-    /// Thermal re-emission uses the stream `key`, created on first use.
-    /// Returns the wall hits.
+    /// Free flight over `dt` of the particles of this block.
+    ///
+    /// A particle that moves to a neighbouring cell of the same block is
+    /// exchanged with one moving the other way: the up-leavers of cell `c - 1`
+    /// and the down-leavers of cell `c` (each in ascending slot order) are
+    /// paired in order and swap slots, so each of them is moved once. The
+    /// unpaired ones, those that cross a block boundary and those that jump
+    /// more than one cell leave holes (ascending per cell) and are copied to
+    /// the lists of their destination blocks, placed by the next
+    /// [`Self::fill`]. Thermal re-emission uses the stream `key`, created on
+    /// first use. Returns the wall hits.
     pub fn flight(
         &mut self,
         grid: &Grid,
@@ -685,46 +751,61 @@ impl<const D: usize> BlockView<'_, D> {
         }
         self.arrivals.fill(0);
         let half_h = grid.half_h;
-        let (inv_dy, last) = (grid.inv_dy, grid.cells - 1);
         let mut rng: Option<Rng> = None;
         let mut hits = 0u64;
-        let mut flags: Vec<u8> = Vec::new();
+        let mut k = std::mem::take(self.scratch);
+        // counts of the previous cell: down-leavers not paired, up-leavers, further
+        let (mut dp0, mut ndp, mut nup, mut nfp) = (0usize, 0usize, 0usize, 0usize);
+        // pass 1 in stored precision: the walls rounded inwards, so that a
+        // position accepted here is between the walls
+        let hh = {
+            let x = half_h as Real;
+            if x as f64 > half_h { x.next_down() } else { x }
+        };
+        let dtr = dt as Real;
         for c in self.c0..self.c1 {
             let lc = c - self.c0;
-            let h0 = self.holes.len();
             let s0 = self.base[c] - self.slot0;
             let n = self.count[lc] as usize;
             let ys = &mut self.y[s0..s0 + n];
-            // the particle stays iff lo <= y < hi, i.e. cell_of(y) == c
+            // the particle stays iff lo <= y < hi, i.e. cell_of(y) == c; a
+            // leaver goes to the next cell down iff lo2 <= y < lo, up iff hi <= y < hi2
             let (lo, hi) = (grid.y_bound[c], grid.y_bound[c + 1]);
-            // 1. the flights that stay between the walls (no branches, so the
-            //    compiler vectorises it); a particle that would cross a wall keeps
-            //    its position here and is flagged with bit 2 (WALL_FLAG)
-            flags.clear();
-            flags.resize(n, 0);
+            let lo2 = if c > 0 {
+                grid.y_bound[c - 1]
+            } else {
+                Real::NEG_INFINITY
+            };
+            let hi2 = grid.y_bound.get(c + 2).copied().unwrap_or(Real::INFINITY);
+            // 1. the flights that stay between the walls, `y + v_y dt` in
+            //    stored precision (no branches and one width, so the compiler
+            //    vectorises it, 4 particles per instruction); a particle that
+            //    would cross a wall keeps its position here and is flagged with
+            //    WALL_FLAG
+            grow(&mut k.flags, n);
             let vy = &self.v[1][s0..s0 + n];
-            let fl = &mut flags[..n];
-            let mut wall = 0u8;
+            let fl = &mut k.flags[..n];
+            let mut wall = 0u32;
             // `&` rather than `&&` and indices into slices of one length:
             // no branches, so the loop vectorises
             for i in 0..n {
                 let y0 = ys[i];
-                let yn = y0 as f64 + vy[i] as f64 * dt;
-                let inside = (yn <= half_h) & (yn >= -half_h);
-                let yr = if inside { yn as Real } else { y0 };
+                let yn = y0 + vy[i] * dtr;
+                let inside = (yn <= hh) & (yn >= -hh);
+                let yr = if inside { yn } else { y0 };
                 ys[i] = yr;
-                // the cell of the stored (rounded) position
-                let out = (!inside) as u8;
+                let out = (!inside) as u32;
                 wall |= out;
-                fl[i] = (!((yr >= lo) & (yr < hi)) as u8) | (out << 1);
+                fl[i] = cell_flags(yr, lo, hi) | (out << 1);
             }
             let wall = wall != 0;
             // 2. the wall hits, in slot order (the re-emission stream is drawn in
-            //    the same order as a single loop would draw it). Only the flagged
-            //    particles: the others have already moved in pass 1, and moving
-            //    them again would fly a particle near a wall twice in one step.
+            //    the same order as a single loop would draw it), in double
+            //    precision. Only the flagged particles: the others have already
+            //    moved in pass 1, and moving them again would fly a particle
+            //    near a wall twice in one step.
             if wall {
-                for (s, (yi, f)) in ys.iter_mut().zip(flags.iter_mut()).enumerate() {
+                for (s, (yi, f)) in ys.iter_mut().zip(fl.iter_mut()).enumerate() {
                     if *f & WALL_FLAG == 0 {
                         continue;
                     }
@@ -737,71 +818,148 @@ impl<const D: usize> BlockView<'_, D> {
                         col[i] = x as Real;
                     }
                     *yi = y as Real;
-                    *f = !(*yi >= lo && *yi < hi) as u8;
+                    *f = cell_flags(*yi, lo, hi);
                 }
             }
-            // 3. the slots of the leavers, branch-free
-            self.holes.resize(h0 + n, 0);
-            let hs = &mut self.holes[h0..];
-            let mut nh = 0usize;
-            for (s, &f) in flags.iter().enumerate() {
-                hs[nh] = s as u32;
-                nh += f as usize;
+            // 3. the slots of the leavers down (to c - 1) and up (to c + 1),
+            //    branch-free and ascending; then those that go further
+            //    (rare) are moved to their own list
+            grow(&mut k.dn, n);
+            grow(&mut k.up, n);
+            let (dn, up) = (&mut k.dn[..n], &mut k.up[..n]);
+            let (mut nd, mut nu) = (0usize, 0usize);
+            for (s, &f) in fl.iter().enumerate() {
+                dn[nd] = s as u32;
+                up[nu] = s as u32;
+                nd += (f & (LEAVE_FLAG | UP_FLAG) == LEAVE_FLAG) as usize;
+                nu += (f & (LEAVE_FLAG | UP_FLAG) == LEAVE_FLAG | UP_FLAG) as usize;
             }
-            self.holes.truncate(h0 + nh);
-            for &s in &self.holes[h0..] {
-                let i = s0 + s as usize;
-                let yi = self.y[i];
-                let cn = cell_index((yi as f64 + half_h) * inv_dy, last);
-                let e = Leaver {
-                    y: yi,
-                    v: std::array::from_fn(|k| self.v[k][i]),
-                    cell: cn as u32,
+            let far_dn = dn[..nd].iter().fold(false, |a, &s| {
+                a | !within(ys[s as usize], lo2, Real::INFINITY)
+            });
+            let far_up = up[..nu].iter().fold(false, |a, &s| {
+                a | !within(ys[s as usize], Real::NEG_INFINITY, hi2)
+            });
+            let mut nf = 0;
+            if far_dn || far_up {
+                let mut far: Vec<u32> = dn[..nd]
+                    .iter()
+                    .chain(&up[..nu])
+                    .copied()
+                    .filter(|&s| !within(ys[s as usize], lo2, hi2))
+                    .collect();
+                far.sort_unstable();
+                let keep = |v: &mut [u32], m: usize| {
+                    let mut j = 0;
+                    for t in 0..m {
+                        let s = v[t];
+                        if within(ys[s as usize], lo2, hi2) {
+                            v[j] = s;
+                            j += 1;
+                        }
+                    }
+                    j
                 };
-                if cn >= self.c0 && cn < self.c1 {
-                    self.stage.push(e);
-                } else {
-                    self.out[grid.block_of_cell[cn] as usize].push(e);
-                    self.arrivals[cn] += 1;
-                }
+                nd = keep(dn, nd);
+                nu = keep(up, nu);
+                nf = far.len();
+                grow(&mut k.far, nf);
+                k.far[..nf].copy_from_slice(&far);
             }
-            self.hole_rng[lc] = [h0 as u32, (h0 + nh) as u32];
+            // 4. exchange with the up-leavers of the previous cell, then the
+            //    previous cell is complete
+            let mut d0 = 0;
+            if c > self.c0 {
+                let sp = self.base[c - 1] - self.slot0;
+                let m = nup.min(nd);
+                for (&a, &b) in k.up_prev[..m].iter().zip(&k.dn[..m]) {
+                    let (i, j) = (sp + a as usize, s0 + b as usize);
+                    self.y.swap(i, j);
+                    for col in self.v.iter_mut() {
+                        col.swap(i, j);
+                    }
+                }
+                d0 = m;
+                self.vacate(
+                    grid,
+                    c - 1,
+                    &k.dn_prev[dp0..ndp],
+                    &k.up_prev[m..nup],
+                    &k.far_prev[..nfp],
+                );
+            }
+            std::mem::swap(&mut k.dn, &mut k.dn_prev);
+            std::mem::swap(&mut k.up, &mut k.up_prev);
+            std::mem::swap(&mut k.far, &mut k.far_prev);
+            (dp0, ndp, nup, nfp) = (d0, nd, nu, nf);
         }
-        self.place_staged();
+        if self.c1 > self.c0 {
+            self.vacate(
+                grid,
+                self.c1 - 1,
+                &k.dn_prev[dp0..ndp],
+                &k.up_prev[..nup],
+                &k.far_prev[..nfp],
+            );
+        }
+        *self.scratch = k;
         hits
     }
 
-    /// Place the leavers that stay in this block (while it is in cache), in
-    /// flight order, into the holes of their cell in ascending order; those
-    /// that find no hole are left pending (in the list of this block, placed
-    /// by the next [`Self::fill`]). Nothing here depends on the sizes of the
-    /// cell regions, so a re-layout (or a restored checkpoint) never changes
-    /// the order of the particles.
-    fn place_staged(&mut self) {
-        let (c0, slot0, b) = (self.c0, self.slot0, self.b);
-        let mut cur: Vec<u32> = self.hole_rng.iter().map(|r| r[0]).collect();
-        for e in self.stage.iter() {
-            let c = e.cell as usize;
-            let lc = c - c0;
-            let s = if cur[lc] < self.hole_rng[lc][1] {
-                let s = self.holes[cur[lc] as usize];
-                cur[lc] += 1;
-                s
-            } else {
-                self.out[b].push(*e);
-                self.arrivals[c] += 1;
-                continue;
-            };
-            let i = self.base[c] - slot0 + s as usize;
-            self.y[i] = e.y;
-            for (col, x) in self.v.iter_mut().zip(e.v) {
-                col[i] = x;
-            }
+    /// The leavers of cell `c` that stay where they are after the exchanges
+    /// of [`Self::flight`] (down-leavers `dn`, up-leavers `up`, those going
+    /// further `far`, each ascending): their slots become the cell's holes
+    /// (merged, ascending) and they are copied (down, up, then further) to
+    /// the lists of their destination blocks. Nothing here depends on the
+    /// sizes of the cell regions, so a re-layout (or a restored checkpoint)
+    /// never changes the order of the particles.
+    fn vacate(&mut self, grid: &Grid, c: usize, dn: &[u32], up: &[u32], far: &[u32]) {
+        let h0 = self.holes.len();
+        let total = dn.len() + up.len() + far.len();
+        // branch-free merge of the three ascending lists (slots are distinct)
+        self.holes.resize(h0 + total, 0);
+        let hs = &mut self.holes[h0..];
+        let (mut i, mut j, mut l) = (0usize, 0usize, 0usize);
+        for h in hs.iter_mut() {
+            let a = dn.get(i).copied().unwrap_or(u32::MAX);
+            let b = up.get(j).copied().unwrap_or(u32::MAX);
+            let f = far.get(l).copied().unwrap_or(u32::MAX);
+            let m = a.min(b).min(f);
+            *h = m;
+            i += (m == a) as usize;
+            j += (m == b) as usize;
+            l += (m == f) as usize;
         }
-        self.stage.clear();
-        for (r, &k) in self.hole_rng.iter_mut().zip(&cur) {
-            r[0] = k;
+        self.hole_rng[c - self.c0] = [h0 as u32, (h0 + total) as u32];
+        if !dn.is_empty() {
+            self.emit(grid, c, dn, c - 1);
         }
+        if !up.is_empty() {
+            self.emit(grid, c, up, c + 1);
+        }
+        let (half_h, inv_dy, last) = (grid.half_h, grid.inv_dy, grid.cells - 1);
+        for &s in far {
+            let i = self.base[c] - self.slot0 + s as usize;
+            let cn = cell_index((self.y[i] as f64 + half_h) * inv_dy, last);
+            self.emit(grid, c, &[s], cn);
+        }
+    }
+
+    /// Copy the particles of cell `c` at the cell-relative `slots` to the
+    /// list of the block of their destination cell `cn`.
+    fn emit(&mut self, grid: &Grid, c: usize, slots: &[u32], cn: usize) {
+        let s0 = self.base[c] - self.slot0;
+        let list = &mut self.out[grid.block_of_cell[cn] as usize];
+        list.reserve(slots.len());
+        for &s in slots {
+            let i = s0 + s as usize;
+            list.push(Leaver {
+                y: self.y[i],
+                v: std::array::from_fn(|k| self.v[k][i]),
+                cell: cn as u32,
+            });
+        }
+        self.arrivals[cn] += slots.len() as u32;
     }
 }
 
