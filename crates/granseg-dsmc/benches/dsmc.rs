@@ -49,8 +49,9 @@ fn main() {
             );
         }
     }
-    // Enskog case (issue 4): same problem at phi = 0.1 (h = 30 dilute mean free paths), one thread
-    for phi in [1e-4, 0.1] {
+    // Enskog case (issue 4): the same problem in the dense gas units (h = 30 and dt = 0.07
+    // Enskog mean free paths and times, `enskog::bench_config`), one thread
+    for phi in [1e-4, 0.1, 0.2] {
         if let Ok(e) = granseg_dsmc::enskog::bench_run(200_000, phi, 50, 200, 1) {
             println!(
                 "Enskog phi = {phi}: N = 200000  threads = 1  collisions per CPU-s {:.3e}  moves per CPU-s {:.3e}  acceptance {:.3}",

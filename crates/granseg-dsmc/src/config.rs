@@ -107,6 +107,26 @@ pub enum CollisionModel {
     Enskog,
 }
 
+/// `numerics.enskog_proposal`: how the Enskog engine proposes the contact
+/// direction of a candidate whose partner cell depends on it
+/// (`docs/derivations/dsmc_enskog.md` sections 2 and 9). Both sample the same
+/// Enskog kernel exactly; they differ in the candidates per collision.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EnskogProposal {
+    /// Contact direction uniform on the sphere, majorant `chi_max N_max g_max`
+    /// over the cells within `sigma` (session 3; mean acceptance at most
+    /// `<g>/(4 g_max)`).
+    #[default]
+    Uniform,
+    /// d = 3: the partner displacement `sigma s_y` from bins of the cell
+    /// width with a majorant per (cell, bin) and the azimuthal bound
+    /// `M'(s_y)`, the azimuth drawn given `g` (about 1.6-2.5 times fewer
+    /// candidates per collision); interior candidates in impulse form. d = 2
+    /// uses [`EnskogProposal::Uniform`].
+    Binned,
+}
+
 /// `[[impurity]]`: one species of test particles.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -264,6 +284,9 @@ pub struct NumericsConfig {
     /// Interval of the internal monitor (steady state, Case II feedback), mean free times (default 5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub monitor_interval: Option<f64>,
+    /// Enskog engine only: the candidate proposal (default `uniform`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub enskog_proposal: Option<EnskogProposal>,
 }
 
 /// `[sampling]`.

@@ -40,8 +40,10 @@
 //! with `pyy`, `pxy`, `qy` the totals (kinetic plus collisional) and the
 //! parts in [`field_enskog`].
 
-use crate::collide::{SpeciesKernel, contact_direction, kick_gas, kick_test, unit};
-use crate::config::{Derived, DriveKind, DsmcConfig, WallKind, XiSource};
+use crate::collide::{
+    SpeciesKernel, collide_pair_h, contact_direction, contact_impulse_3d, kick_gas, kick_test, unit,
+};
+use crate::config::{Derived, DriveKind, DsmcConfig, EnskogProposal, WallKind, XiSource};
 use crate::engine::{MonitorRecord, ParticleState, SteadyState};
 use crate::error::{DsmcError, Result};
 use crate::particles::{Grid, Wall, free_flight};
@@ -211,32 +213,48 @@ struct Set<const D: usize> {
     cell: Vec<u32>,
     y2: Vec<f64>,
     v2: Vec<[f64; D]>,
+    /// Interior interval of each cell ([`Set::interior_bounds`]).
+    bounds: Vec<(f64, f64)>,
 }
 
 impl<const D: usize> Set<D> {
-    /// Whether a particle at `y` in cell `c` is interior: every partner point
-    /// `y - reach s_y` and midpoint lies in `c` (so the partner cell does not
-    /// depend on the contact direction).
-    #[inline(always)]
-    fn interior(grid: &Grid, reach: f64, y: f64, c: usize) -> bool {
-        // cell c is [lo, lo + dy); a guard of 1e-9 dy keeps rounding from
-        // letting y +- reach fall into a neighbour under `cell_of`
+    /// The interval `[ilo, ihi]` of positions in cell `c` that are interior:
+    /// every partner point `y - reach s_y` and midpoint lies in `c` (so the
+    /// partner cell does not depend on the contact direction). Cell `c` is
+    /// `[lo, lo + dy)`; a guard of `1e-9 dy` keeps rounding from letting
+    /// `y +- reach` fall into a neighbour under `cell_of`. Empty (`ilo > ihi`)
+    /// if `2 reach` exceeds the cell.
+    fn interior_bounds(grid: &Grid, reach: f64) -> Vec<(f64, f64)> {
         let dy = 1.0 / grid.inv_dy;
-        let lo = -grid.half_h + c as f64 * dy;
         let guard = 1e-9 * dy;
-        y - reach >= lo + guard && y + reach <= lo + dy - guard
+        (0..grid.cells)
+            .map(|c| {
+                let lo = -grid.half_h + c as f64 * dy;
+                (lo + guard + reach, lo + dy - guard - reach)
+            })
+            .collect()
+    }
+
+    /// Whether a particle at `y` in cell `c` is interior ([`Self::interior_bounds`]).
+    #[inline(always)]
+    fn interior(bounds: &[(f64, f64)], y: f64, c: usize) -> bool {
+        let (a, b) = bounds[c];
+        (y >= a) & (y <= b)
     }
 
     fn sort(&mut self, grid: &Grid) {
         let n = self.y.len();
         let cells = grid.cells;
-        self.cell.clear();
-        let mut counts = vec![0usize; 2 * cells + 1];
-        for &y in &self.y {
+        if self.bounds.len() != cells {
+            self.bounds = Self::interior_bounds(grid, self.reach);
+        }
+        self.cell.resize(n, 0);
+        let mut counts = vec![0u32; 2 * cells + 1];
+        for (b, &y) in self.cell.iter_mut().zip(&self.y) {
             let c = grid.cell_of(y);
-            let b = 2 * c + usize::from(!Self::interior(grid, self.reach, y, c));
-            self.cell.push(b as u32);
-            counts[b + 1] += 1;
+            let k = 2 * c + usize::from(!Self::interior(&self.bounds, y, c));
+            *b = k as u32;
+            counts[k + 1] += 1;
         }
         for b in 0..2 * cells {
             counts[b + 1] += counts[b];
@@ -244,15 +262,15 @@ impl<const D: usize> Set<D> {
         self.off.clear();
         self.split.clear();
         for c in 0..cells {
-            self.off.push(counts[2 * c]);
-            self.split.push(counts[2 * c + 1]);
+            self.off.push(counts[2 * c] as usize);
+            self.split.push(counts[2 * c + 1] as usize);
         }
-        self.off.push(counts[2 * cells]);
+        self.off.push(counts[2 * cells] as usize);
         self.y2.resize(n, 0.0);
         self.v2.resize(n, [0.0; D]);
         for i in 0..n {
             let b = self.cell[i] as usize;
-            let k = counts[b];
+            let k = counts[b] as usize;
             counts[b] += 1;
             self.y2[k] = self.y[i];
             self.v2[k] = self.v[i];
@@ -265,12 +283,15 @@ impl<const D: usize> Set<D> {
     /// cell offsets are known (a restored state); a no-op on a sorted set.
     fn partition(&mut self, grid: &Grid) {
         self.split.clear();
+        if self.bounds.len() != grid.cells {
+            self.bounds = Self::interior_bounds(grid, self.reach);
+        }
         for c in 0..grid.cells {
             let (a, b) = (self.off[c], self.off[c + 1]);
             let mut ins: Vec<(f64, [f64; D])> = Vec::new();
             let mut out: Vec<(f64, [f64; D])> = Vec::new();
             for i in a..b {
-                if Self::interior(grid, self.reach, self.y[i], c) {
+                if Self::interior(&self.bounds, self.y[i], c) {
                     ins.push((self.y[i], self.v[i]));
                 } else {
                     out.push((self.y[i], self.v[i]));
@@ -320,6 +341,9 @@ pub struct EnskogSlab<const D: usize> {
     mon_steps: u64,
     monitor_steps: u64,
     history: Vec<MonitorRecord>,
+    /// Partner-displacement proposals (d = 3) of the gas and of each impurity species.
+    bins_gas: PartnerBins,
+    bins_imp: Vec<PartnerBins>,
 }
 
 /// Everything needed to continue an Enskog run bit-identically (random
@@ -394,6 +418,266 @@ fn uniform_direction<const D: usize>(rng: &mut Rng) -> [f64; D] {
         s[1] = t.sin();
         s
     }
+}
+
+/// `M'(t) = sqrt(t^2 + (1 - t^2)/pi^2)`: for a unit contact direction `s`
+/// with `s_y = t` and azimuth `phi` uniform, and any relative velocity `g`,
+/// `H = (-t g_y)_+ + sqrt(1 - t^2) |g_perp|/pi <= |g| M'(|t|)` (Cauchy-Schwarz),
+/// and `H` bounds the azimuthal mean of `(-s.g)_+` (`dsmc_enskog.md` section 9).
+/// Increasing in `|t|`, `M'(0) = 1/pi`, `M'(1) = 1`.
+#[inline]
+fn azimuthal_bound(t: f64) -> f64 {
+    let ip2 = 1.0 / (PI * PI);
+    (t * t * (1.0 - ip2) + ip2).sqrt()
+}
+
+/// Proposal of the partner displacement `u = sigma_ij s_y` of the particles of
+/// a cell that are not interior (d = 3; `dsmc_enskog.md` section 9). The range
+/// `[-sigma_ij, sigma_ij]` is cut into bins at the multiples of `dy`: for a
+/// particle in cell `c` and `u` in the bin `[k dy, (k + 1) dy)` the partner
+/// point `y - u` lies in cell `c - k - 1` or `c - k` and the midpoint
+/// `y - u/2` within `c - (k + 1)/2 - 1 .. c + 1 - k/2 + 1`, whatever `y` in the
+/// cell. The bin's majorant is `N^ chi^ M'(t_max)`: the largest count of the
+/// two partner cells, the largest contact value over the midpoint cells (one
+/// cell of margin each side), and [`azimuthal_bound`] at the largest `|t|` of
+/// the bin. A bin is drawn with probability proportional to
+/// `(width/sigma_ij) N^ chi^ M'` (Walker's alias table per cell), `u`
+/// uniformly inside it.
+#[derive(Debug, Clone, Default)]
+struct PartnerBins {
+    /// Lower edge and width of each bin (in `u`, the same for every cell).
+    lo: Vec<f64>,
+    width: Vec<f64>,
+    /// `k` of each bin (partner cells `c - k - 1`, `c - k`).
+    k: Vec<i64>,
+    /// [`azimuthal_bound`] at the largest `|t|` of each bin.
+    mbound: Vec<f64>,
+    /// Contact distance `sigma_ij`.
+    sigma: f64,
+    /// `cells x bins`: the majorant `N^ chi^ M'` of the bin.
+    major: Vec<f64>,
+    /// `cells x bins`: `chi^ M'` of the bin (the cheap pre-test).
+    chim: Vec<f64>,
+    /// `cells x bins`: alias table (probability of keeping the column, alias).
+    prob: Vec<f64>,
+    alias: Vec<u32>,
+    /// Per cell: `sum_bins (width/sigma) N^ chi^ M'`.
+    total: Vec<f64>,
+}
+
+impl PartnerBins {
+    fn new(sigma: f64, dy: f64) -> Self {
+        let kk = (sigma / dy).ceil() as i64;
+        let mut b = PartnerBins {
+            sigma,
+            ..PartnerBins::default()
+        };
+        for k in -kk..kk {
+            let lo = (k as f64 * dy).max(-sigma);
+            let hi = ((k + 1) as f64 * dy).min(sigma);
+            if hi <= lo {
+                continue;
+            }
+            b.lo.push(lo);
+            b.width.push(hi - lo);
+            b.k.push(k);
+            b.mbound
+                .push(azimuthal_bound(lo.abs().max(hi.abs()) / sigma));
+        }
+        b
+    }
+
+    /// The majorants and alias tables of this step from the cell counts and
+    /// contact values (`chi[c]`; cells beyond a wall have no partners).
+    fn build(&mut self, counts: &[usize], chi: &[f64], periodic: bool) {
+        let cells = counts.len();
+        let nb = self.lo.len();
+        self.major.resize(cells * nb, 0.0);
+        self.chim.resize(cells * nb, 0.0);
+        self.prob.resize(cells * nb, 0.0);
+        self.alias.resize(cells * nb, 0);
+        self.total.resize(cells, 0.0);
+        let wrap = |c: i64| -> Option<usize> {
+            if periodic {
+                Some(c.rem_euclid(cells as i64) as usize)
+            } else if c < 0 || c >= cells as i64 {
+                None
+            } else {
+                Some(c as usize)
+            }
+        };
+        let mut w = vec![0.0; nb];
+        let mut small: Vec<usize> = Vec::with_capacity(nb);
+        let mut large: Vec<usize> = Vec::with_capacity(nb);
+        for c in 0..cells {
+            let ci = c as i64;
+            let mut tot = 0.0;
+            for b in 0..nb {
+                let k = self.k[b];
+                let mut nmax = 0usize;
+                for cc in [ci - k - 1, ci - k] {
+                    if let Some(cc) = wrap(cc) {
+                        nmax = nmax.max(counts[cc]);
+                    }
+                }
+                let mut chimax = 0.0f64;
+                if nmax > 0 {
+                    for cc in (-(k + 1)).div_euclid(2) - 1..=(2 - k).div_euclid(2) + 1 {
+                        if let Some(cc) = wrap(ci + cc) {
+                            chimax = chimax.max(chi[cc]);
+                        }
+                    }
+                }
+                let m = nmax as f64 * chimax * self.mbound[b];
+                self.major[c * nb + b] = m;
+                self.chim[c * nb + b] = chimax * self.mbound[b];
+                w[b] = self.width[b] / self.sigma * m;
+                tot += w[b];
+            }
+            self.total[c] = tot;
+            // Walker/Vose alias table of the weights w
+            let (prob, alias) = (
+                &mut self.prob[c * nb..(c + 1) * nb],
+                &mut self.alias[c * nb..(c + 1) * nb],
+            );
+            if tot <= 0.0 {
+                prob.fill(1.0);
+                for (b, a) in alias.iter_mut().enumerate() {
+                    *a = b as u32;
+                }
+                continue;
+            }
+            small.clear();
+            large.clear();
+            for b in 0..nb {
+                w[b] *= nb as f64 / tot;
+                if w[b] < 1.0 {
+                    small.push(b);
+                } else {
+                    large.push(b);
+                }
+            }
+            while let (Some(&s), Some(&l)) = (small.last(), large.last()) {
+                small.pop();
+                prob[s] = w[s];
+                alias[s] = l as u32;
+                w[l] -= 1.0 - w[s];
+                if w[l] < 1.0 {
+                    large.pop();
+                    small.push(l);
+                }
+            }
+            for &b in small.iter().chain(large.iter()) {
+                prob[b] = 1.0;
+                alias[b] = b as u32;
+            }
+        }
+    }
+
+    /// Draw a bin of cell `c` and `u` uniform in it from 64 random bits.
+    #[inline(always)]
+    fn sample(&self, c: usize, r: u64) -> (usize, f64) {
+        let nb = self.lo.len();
+        let x = unit(r) * nb as f64;
+        let q = (x as usize).min(nb - 1);
+        let f = x - q as f64;
+        let p = self.prob[c * nb + q];
+        let (b, frac) = if f < p {
+            (q, f / p)
+        } else {
+            (self.alias[c * nb + q] as usize, (f - p) / (1.0 - p))
+        };
+        (b, self.lo[b] + frac.min(1.0) * self.width[b])
+    }
+}
+
+/// The d = 3 boundary candidate after its partner is drawn (`dsmc_enskog.md`
+/// section 9): `g = v_i - v_j`, `t = s_y` (the drawn displacement over
+/// `sigma_ij`), `num_chi_nj = chi(mid) N_j`, `x = U den` with `U` uniform and
+/// `den = g_max N^ chi^ M'` of the bin. Accept with `chi N_j H/den` (`x <
+/// chi N_j H`), `H = A_+ + b/pi` (`A = -t g_y`,
+/// `b = sqrt(1-t^2) |g_perp|`), then draw the azimuth `phi` of `s_perp` about
+/// `g_perp` from the envelope `A_+ + b (-cos phi)_+` of `(-s.g)_+ = (A - b cos
+/// phi)_+` (uniform with weight `A_+`, `sin phi` uniform on the left half
+/// circle with weight `b/pi`) and accept with `(A - b cos phi)_+ / envelope`.
+/// The accepted `(t, phi)` then have the rate density `chi N_j (-s.g)_+` of the
+/// Enskog kernel. Returns `h = (s.g) s` if accepted.
+#[inline(always)]
+fn boundary_contact(
+    g: &[f64; 3],
+    t: f64,
+    num_chi_nj: f64,
+    x: f64,
+    rng: &mut Rng,
+) -> Option<[f64; 3]> {
+    let rho = (1.0 - t * t).max(0.0).sqrt();
+    let gp = (g[0] * g[0] + g[2] * g[2]).sqrt();
+    let a = -t * g[1];
+    let b = rho * gp;
+    let ap = a.max(0.0);
+    let hh = ap + b * std::f64::consts::FRAC_1_PI;
+    if x >= num_chi_nj * hh {
+        return None;
+    }
+    let r = rng.next_u64();
+    let (cphi, sphi) = if half_unit(r >> 32) * hh < ap {
+        loop {
+            let r = rng.next_u64();
+            let x = 2.0 * half_unit(r >> 32) - 1.0;
+            let y = 2.0 * half_unit(r & 0xFFFF_FFFF) - 1.0;
+            let q = x * x + y * y;
+            if q < 1.0 && q > 1e-12 {
+                let inv = 1.0 / q.sqrt();
+                break (x * inv, y * inv);
+            }
+        }
+    } else {
+        let sp = 2.0 * half_unit(r & 0xFFFF_FFFF) - 1.0;
+        (-(1.0 - sp * sp).max(0.0).sqrt(), sp)
+    };
+    let val = a - b * cphi;
+    let env = ap + b * (-cphi).max(0.0);
+    if val <= 0.0 || unit(rng.next_u64()) * env >= val {
+        return None;
+    }
+    // s = (rho (cos phi e1 + sin phi e2), t), e1 = g_perp/|g_perp|, e2 normal to e1 and y
+    let (e1x, e1z) = if gp > 0.0 {
+        (g[0] / gp, g[2] / gp)
+    } else {
+        (1.0, 0.0)
+    };
+    let s = [
+        rho * (cphi * e1x - sphi * e1z),
+        t,
+        rho * (cphi * e1z + sphi * e1x),
+    ];
+    // s.g = -val
+    Some([-val * s[0], -val * s[1], -val * s[2]])
+}
+
+/// The contact of an interior candidate: `h = (s.g) s` and `s_y` for `s`
+/// with density proportional to `|s.g|` (hard spheres), `s` the unit vector
+/// from `j` to `i` (`s.g < 0`). d = 3: [`contact_impulse_3d`] (`h` without
+/// normalisations; `s = -h/|h|`, so `s_y = -h_y/|h|`); d = 2:
+/// [`contact_direction`].
+#[inline(always)]
+fn interior_impulse<const D: usize>(g: &[f64; D], g2: f64, rng: &mut Rng) -> ([f64; D], f64) {
+    if D == 3 {
+        let h = contact_impulse_3d(g, g2, rng);
+        let hn = h.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let sy = if hn > 0.0 { -h[1] / hn } else { 0.0 };
+        (h, sy)
+    } else {
+        let s = contact_direction(g, g2, rng);
+        let sg: f64 = s.iter().zip(g).map(|(a, b)| a * b).sum();
+        (s.map(|x| sg * x), -s[1])
+    }
+}
+
+/// Uniform double in `[0, 1)` from 32 random bits (the low 32 bits of `r`).
+#[inline(always)]
+fn half_unit(r: u64) -> f64 {
+    (r & 0xFFFF_FFFF) as f64 * (1.0 / (1u64 << 32) as f64)
 }
 
 /// Total solid angle `Omega_d`: `4 pi` (`d = 3`), `2 pi` (`d = 2`).
@@ -544,6 +828,12 @@ impl<const D: usize> EnskogSlab<D> {
                 .round() as u64)
                 .max(1),
             history: Vec::new(),
+            bins_gas: PartnerBins::new(1.0, dv.dy),
+            bins_imp: cfg
+                .impurities
+                .iter()
+                .map(|s| PartnerBins::new(0.5 * (1.0 + s.omega), dv.dy))
+                .collect(),
         })
     }
 
@@ -864,6 +1154,13 @@ impl<const D: usize> EnskogSlab<D> {
         (&self.gas.y, &self.gas.v)
     }
 
+    /// Heap bytes held by the gas storage (positions, velocities, sort buffers, cell keys).
+    fn bytes(&self) -> usize {
+        (self.gas.y.capacity() + self.gas.y2.capacity()) * 8
+            + (self.gas.v.capacity() + self.gas.v2.capacity()) * 8 * D
+            + self.gas.cell.capacity() * 4
+    }
+
     /// Advance `n` steps.
     pub fn advance(&mut self, n: u64) {
         for _ in 0..n {
@@ -978,7 +1275,8 @@ impl<const D: usize> EnskogSlab<D> {
             }
             m
         };
-        let r_gas = reach(1.0);
+        let binned = D == 3 && self.cfg.numerics.enskog_proposal == Some(EnskogProposal::Binned);
+        let r_gas = if binned { 0 } else { reach(1.0) };
         let nmax: Vec<f64> = (0..cells)
             .map(|c| window_max(c, r_gas, &|cc| count(cc) as f64))
             .collect();
@@ -988,10 +1286,26 @@ impl<const D: usize> EnskogSlab<D> {
         let mut nmax0 = vec![0.0; cells * ns];
         let mut chimax0 = vec![0.0; cells * ns];
         for k in 0..ns {
+            if binned {
+                break;
+            }
             let r = reach(self.sigma0[k]);
             for c in 0..cells {
                 nmax0[c * ns + k] = window_max(c, r, &|cc| count(cc) as f64);
                 chimax0[c * ns + k] = window_max(c, r, &|cc| chi0[cc * ns + k]);
+            }
+        }
+        let mut bins_gas = std::mem::take(&mut self.bins_gas);
+        let mut bins_imp = std::mem::take(&mut self.bins_imp);
+        if binned {
+            let counts: Vec<usize> = (0..cells).map(count).collect();
+            bins_gas.build(&counts, &chi, self.opts.periodic);
+            let mut chik = vec![0.0; cells];
+            for (k, bk) in bins_imp.iter_mut().enumerate() {
+                for c in 0..cells {
+                    chik[c] = chi0[c * ns + k];
+                }
+                bk.build(&counts, &chik, self.opts.periodic);
             }
         }
         let omega_d = solid_angle(D);
@@ -1061,8 +1375,22 @@ impl<const D: usize> EnskogSlab<D> {
         // this step and the others not, a bias of order (collision rate x dt)
         // whose direction then alternates and cancels to first order in dt.
         let upwards = self.step.is_multiple_of(2);
+        // Partners come from the cells within the largest contact distance:
+        // read each cell's gas sequentially just before it enters that window
+        // (`ahead` cells before its own turn), so the random partner accesses
+        // hit the cache instead of memory (`dsmc_enskog.md` section 9).
+        let smax = self.sigma0.iter().copied().fold(1.0f64, f64::max);
+        let ahead = ((smax / dy).ceil() as usize + 1).min(cells);
+        let sweep = |ci: usize| if upwards { ci } else { cells - 1 - ci };
+        let mut touched = 0.0;
+        for ci in 0..ahead {
+            touched += touch_cell(gas, sweep(ci));
+        }
         for ci in 0..cells {
-            let c = if upwards { ci } else { cells - 1 - ci };
+            let c = sweep(ci);
+            if ci + ahead < cells {
+                touched += touch_cell(gas, sweep(ci + ahead));
+            }
             let rng = &mut rngs[c];
             let (g0, g1) = (gas.off[c], gas.off[c + 1]);
             let n_c = g1 - g0;
@@ -1074,7 +1402,11 @@ impl<const D: usize> EnskogSlab<D> {
                 kinds[0] = 0.5 * n_a as f64 * beta * w_dy * (n_c - 1) as f64 * chi[c] * gm;
             }
             if n_c >= 1 {
-                kinds[1] = 0.5 * n_b as f64 * cross_g * w_dy * nmax[c] * chimax[c] * gm;
+                kinds[1] = if binned {
+                    0.5 * n_b as f64 * 2.0 * PI * w_dy * bins_gas.total[c] * gm
+                } else {
+                    0.5 * n_b as f64 * cross_g * w_dy * nmax[c] * chimax[c] * gm
+                };
             }
             for k in 0..ns {
                 let p = &imp[k];
@@ -1082,12 +1414,22 @@ impl<const D: usize> EnskogSlab<D> {
                 let g0k = self.gmax0[c * ns + k];
                 kinds[2 + 2 * k] =
                     (asp - a0) as f64 * beta0[k] * w_dy * n_c as f64 * chi0[c * ns + k] * g0k;
-                kinds[3 + 2 * k] = (a1 - asp) as f64
-                    * cross0[k]
-                    * w_dy
-                    * nmax0[c * ns + k]
-                    * chimax0[c * ns + k]
-                    * g0k;
+                kinds[3 + 2 * k] = if binned {
+                    (a1 - asp) as f64
+                        * 2.0
+                        * PI
+                        * self.sigma0[k].powi(2)
+                        * w_dy
+                        * bins_imp[k].total[c]
+                        * g0k
+                } else {
+                    (a1 - asp) as f64
+                        * cross0[k]
+                        * w_dy
+                        * nmax0[c * ns + k]
+                        * chimax0[c * ns + k]
+                        * g0k
+                };
             }
             let total: f64 = kinds.iter().sum();
             let mut dissipated = 0.0;
@@ -1113,7 +1455,9 @@ impl<const D: usize> EnskogSlab<D> {
                     if kind < 2 {
                         self.totals.candidates += 1;
                         let r = rng.next_u64();
-                        let (i, j, s) = if kind == 0 {
+                        // (i, j, s or h = (s.g) s, s_y, whether s), s the unit
+                        // vector from j to i
+                        let (i, j, hv, sy, is_unit) = if kind == 0 {
                             // interior: the partner is in c whatever s; draw j,
                             // accept with |g|/g_max, then s with density ~ |s.g|
                             let i = g0 + (((r >> 32) * n_a as u64) >> 32) as usize;
@@ -1132,11 +1476,60 @@ impl<const D: usize> EnskogSlab<D> {
                             } else if lim * lim >= g2 {
                                 continue;
                             }
-                            let mut s = contact_direction(&g, g2, rng);
-                            for x in s.iter_mut() {
-                                *x = -*x;
+                            if binned {
+                                let (hv, sy) = interior_impulse(&g, g2, rng);
+                                (i, j, hv, sy, false)
+                            } else {
+                                let mut s = contact_direction(&g, g2, rng);
+                                for x in s.iter_mut() {
+                                    *x = -*x;
+                                }
+                                (i, j, s, s[1], true)
                             }
-                            (i, j, s)
+                        } else if binned {
+                            let i = gsplit + (((r >> 32) * n_b as u64) >> 32) as usize;
+                            let (bin, u) = bins_gas.sample(c, rng.next_u64());
+                            let yi = gas.y[i];
+                            let Some(cj) = self.cell_at(yi - u) else {
+                                self.totals.beyond_wall += 1;
+                                continue;
+                            };
+                            let same = cj == c;
+                            let nj = count(cj) - usize::from(same);
+                            if nj == 0 {
+                                continue;
+                            }
+                            let jl = (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+                            let j = if same {
+                                if g0 + jl >= i { g0 + jl + 1 } else { g0 + jl }
+                            } else {
+                                gas.off[cj] + jl
+                            };
+                            let (vi, vj) = (gas.v[i], gas.v[j]);
+                            let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
+                            let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+                            if g2 > gm * gm {
+                                self.totals.violations += 1;
+                                viol_g[c] = viol_g[c].max(g2.sqrt());
+                            }
+                            // pre-test without square roots or the midpoint cell:
+                            // chi(mid) H <= chi^ M' |g|
+                            let cb = c * bins_gas.lo.len() + bin;
+                            let x = unit(rng.next_u64()) * bins_gas.major[cb] * gm;
+                            let pre = nj as f64 * bins_gas.chim[cb];
+                            if x * x >= pre * pre * g2 {
+                                continue;
+                            }
+                            let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
+                            let num = chi[cm] * nj as f64;
+                            let Some(h3) = boundary_contact(&g, u, num, x, rng) else {
+                                continue;
+                            };
+                            let mut hv = [0.0; D];
+                            hv[0] = h3[0];
+                            hv[1] = h3[1];
+                            hv[D - 1] = h3[2];
+                            (i, j, hv, u, false)
                         } else {
                             let s: [f64; D] = uniform_direction(rng);
                             let i = gsplit + (((r >> 32) * n_b as u64) >> 32) as usize;
@@ -1176,12 +1569,16 @@ impl<const D: usize> EnskogSlab<D> {
                             } else if lim >= num * (-sg) {
                                 continue;
                             }
-                            (i, j, s)
+                            (i, j, s, s[1], true)
                         };
                         let (vi, vj) = (gas.v[i], gas.v[j]);
-                        let (yi, yj) = (gas.y[i], gas.y[i] - s[1]);
+                        let (yi, yj) = (gas.y[i], gas.y[i] - sy);
                         let (mut a, mut b) = (vi, vj);
-                        dissipated += collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &s);
+                        dissipated += if is_unit {
+                            collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &hv)
+                        } else {
+                            collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &hv, true)
+                        };
                         gas.v[i] = a;
                         gas.v[j] = b;
                         self.totals.collisions += 1;
@@ -1204,7 +1601,7 @@ impl<const D: usize> EnskogSlab<D> {
                         let (a0, a1, asp) = (p.off[c], p.off[c + 1], p.split[c]);
                         let gmk = self.gmax0[c * ns + k];
                         let r = rng.next_u64();
-                        let (i, j, s) = if interior {
+                        let (i, j, hv, is_unit) = if interior {
                             let i = a0 + (((r >> 32) * (asp - a0) as u64) >> 32) as usize;
                             let j = g0 + (((r & 0xFFFF_FFFF) * n_c as u64) >> 32) as usize;
                             let mut g = [0.0; D];
@@ -1219,11 +1616,50 @@ impl<const D: usize> EnskogSlab<D> {
                             } else if lim * lim >= g2 {
                                 continue;
                             }
-                            let mut s = contact_direction(&g, g2, rng);
-                            for x in s.iter_mut() {
-                                *x = -*x;
+                            if binned {
+                                (i, j, interior_impulse(&g, g2, rng).0, false)
+                            } else {
+                                let mut s = contact_direction(&g, g2, rng);
+                                for x in s.iter_mut() {
+                                    *x = -*x;
+                                }
+                                (i, j, s, true)
                             }
-                            (i, j, s)
+                        } else if binned {
+                            let i = asp + (((r >> 32) * (a1 - asp) as u64) >> 32) as usize;
+                            let bk = &bins_imp[k];
+                            let (bin, u) = bk.sample(c, rng.next_u64());
+                            let yi = p.y[i];
+                            let Some(cj) = self.cell_at(yi - u) else {
+                                continue;
+                            };
+                            let nj = count(cj);
+                            if nj == 0 {
+                                continue;
+                            }
+                            let j = gas.off[cj] + (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+                            let (vi, vj) = (p.v[i], gas.v[j]);
+                            let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
+                            let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+                            if g2 > gmk * gmk {
+                                viol_0[c * ns + k] = viol_0[c * ns + k].max(g2.sqrt());
+                            }
+                            let cb = c * bk.lo.len() + bin;
+                            let x = unit(rng.next_u64()) * bk.major[cb] * gmk;
+                            let pre = nj as f64 * bk.chim[cb];
+                            if x * x >= pre * pre * g2 {
+                                continue;
+                            }
+                            let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
+                            let num = chi0[cm * ns + k] * nj as f64;
+                            let Some(h3) = boundary_contact(&g, u / bk.sigma, num, x, rng) else {
+                                continue;
+                            };
+                            let mut hv = [0.0; D];
+                            hv[0] = h3[0];
+                            hv[1] = h3[1];
+                            hv[D - 1] = h3[2];
+                            (i, j, hv, false)
                         } else {
                             let s: [f64; D] = uniform_direction(rng);
                             let i = asp + (((r >> 32) * (a1 - asp) as u64) >> 32) as usize;
@@ -1256,12 +1692,16 @@ impl<const D: usize> EnskogSlab<D> {
                             } else if lim >= num * (-sg) {
                                 continue;
                             }
-                            (i, j, s)
+                            (i, j, s, true)
                         };
                         let mut a = p.v[i];
                         let sp = &self.species[k];
-                        rates[c * rs + 4 + 3 * k] +=
-                            collide_test_particle(&mut a, &gas.v[j], sp.mass, 1.0, sp.alpha0, &s);
+                        rates[c * rs + 4 + 3 * k] += if is_unit {
+                            collide_test_particle(&mut a, &gas.v[j], sp.mass, 1.0, sp.alpha0, &hv)
+                        } else {
+                            let mut b = gas.v[j];
+                            collide_pair_h(&mut a, &mut b, sp.mass, 1.0, sp.alpha0, &hv, false)
+                        };
                         p.v[i] = a;
                         self.totals.impurity_collisions += 1;
                         rates[c * rs + 3 + 3 * k] += 1.0;
@@ -1296,7 +1736,10 @@ impl<const D: usize> EnskogSlab<D> {
                 self.add_moments(gas, imp);
             }
         }
+        std::hint::black_box(touched);
         self.coll = coll;
+        self.bins_gas = bins_gas;
+        self.bins_imp = bins_imp;
     }
 
     fn add_moments(&mut self, gas: &Set<D>, imp: &[Set<D>]) {
@@ -1428,6 +1871,19 @@ fn species_mass(sp: &[SpeciesKernel], k: usize) -> f64 {
     sp[k].mass
 }
 
+/// Read the positions and velocities of the gas in cell `c` sequentially
+/// (brings them into the cache ahead of the random partner accesses); the
+/// returned sum only keeps the reads from being optimised away.
+#[inline]
+fn touch_cell<const D: usize>(gas: &Set<D>, c: usize) -> f64 {
+    let (a, b) = (gas.off[c], gas.off[c + 1]);
+    let mut t = 0.0;
+    for (y, v) in gas.y[a..b].iter().zip(&gas.v[a..b]) {
+        t += y + v[0];
+    }
+    t
+}
+
 /// Add `sign(y_i - y_j) x L_cell` to every cell overlapped by the segment
 /// between `yj` and `yi` (wrapped around `h` if periodic).
 #[allow(clippy::too_many_arguments)]
@@ -1473,21 +1929,37 @@ fn add_segment(
 }
 
 /// The Enskog version of the issue-3 benchmark ([`crate::bench::fourier_config`]):
-/// elastic Fourier flow, d = 3, `T+/T- = 2`, 200 cells, `dt = 0.07` dilute
-/// mean free times, at volume fraction `phi` with `h = 30` dilute mean free
-/// paths (`h_sigma = 30 lambda(n)`).
+/// elastic Fourier flow, d = 3, `T+/T- = 2`, the same number of particles and
+/// cells (200), and the same problem in the units of the **dense** gas: `h` =
+/// 30 and `dt` = 0.07 Enskog mean free paths and times, `lambda_E = lambda/chi`
+/// and `tau_E = tau/chi` (`lambda`, `tau` the dilute values at density `n`,
+/// `chi` the Carnahan-Starling contact value at `phi`). So each particle makes
+/// the same number of collisions per step (about `0.07/2` pairs) as in the
+/// Boltzmann benchmark, the per-particle work of a step is shared by the same
+/// number of collisions, and each cell holds the same number of particles;
+/// `h_sigma = 30 lambda/chi`, `numerics.dt = 0.07/chi` (in dilute mean free
+/// times, the config's unit). `docs/derivations/dsmc_enskog.md` section 9.
 pub fn bench_config(particles: u64, phi: f64) -> DsmcConfig {
+    bench_config_with(particles, phi, EnskogProposal::Binned)
+}
+
+/// [`bench_config`] with the given candidate proposal.
+pub fn bench_config_with(particles: u64, phi: f64, proposal: EnskogProposal) -> DsmcConfig {
     let mut c = crate::bench::fourier_config(particles);
     let n = density_for_volume_fraction(3, phi);
+    let chi = contact::contact_value(Dimension::Three, phi).unwrap_or(1.0);
     c.system.h = None;
-    c.system.h_sigma = Some(30.0 * units::mean_free_path(3, n));
+    c.system.h_sigma = Some(30.0 * units::mean_free_path(3, n) / chi);
     c.system.density = Some(n);
+    c.numerics.dt = Some(0.07 / chi);
+    c.numerics.enskog_proposal = Some(proposal);
     c
 }
 
-/// Run the Enskog benchmark (one thread: the Enskog step is sequential):
-/// `warmup` steps untimed, then `steps` timed. Fields as in
-/// [`crate::bench::BenchResult`] (`threads = 1`).
+/// Run the Enskog benchmark ([`bench_config`], binned proposal; one thread:
+/// the Enskog step is sequential): `warmup` steps untimed, then `steps`
+/// timed. Fields as in [`crate::bench::BenchResult`] (`threads = 1`); CPU
+/// time from the thread scheduler statistics as in [`crate::bench::run`].
 pub fn bench_run(
     particles: u64,
     phi: f64,
@@ -1495,22 +1967,35 @@ pub fn bench_run(
     steps: u64,
     seed: u64,
 ) -> Result<crate::bench::BenchResult> {
-    let cfg = bench_config(particles, phi);
-    let mut sim = EnskogSlab::<3>::new(&cfg, EnskogOptions::default(), seed)?;
+    bench_run_config(&bench_config(particles, phi), warmup, steps, seed)
+}
+
+/// [`bench_run`] on a given Enskog config (d = 3).
+pub fn bench_run_config(
+    cfg: &DsmcConfig,
+    warmup: u64,
+    steps: u64,
+    seed: u64,
+) -> Result<crate::bench::BenchResult> {
+    let particles = cfg.system.particles;
+    let mut sim = EnskogSlab::<3>::new(cfg, EnskogOptions::default(), seed)?;
     sim.advance(warmup);
     let t0 = sim.totals();
     let c0 = crate::bench::cpu_seconds();
+    let s0 = crate::bench::thread_cpu_ns();
     let start = std::time::Instant::now();
     sim.advance(steps);
     let seconds = start.elapsed().as_secs_f64();
-    let cpu = (crate::bench::cpu_seconds() - c0).max(1e-9);
+    let cpu = match (s0, crate::bench::thread_cpu_ns()) {
+        (Some(a), Some(b)) => crate::bench::cpu_seconds_between(&a, &b),
+        _ => crate::bench::cpu_seconds() - c0,
+    }
+    .max(1e-9);
     let t1 = sim.totals();
     let coll = (t1.collisions - t0.collisions) as f64;
     let cand = (t1.candidates - t0.candidates) as f64;
     let moves = (steps * particles) as f64;
-    let bytes = (sim.gas.y.capacity() + sim.gas.y2.capacity()) * 8
-        + (sim.gas.v.capacity() + sim.gas.v2.capacity()) * 8 * D_BENCH
-        + sim.gas.cell.capacity() * 4;
+    let bytes = sim.bytes();
     Ok(crate::bench::BenchResult {
         particles,
         threads: 1,
@@ -1526,8 +2011,6 @@ pub fn bench_run(
         bytes_per_particle: bytes as f64 / particles as f64,
     })
 }
-
-const D_BENCH: usize = 3;
 
 /// An Enskog run of either dimension (the config's `system.d` chooses), for
 /// drivers that do not want the const generic.

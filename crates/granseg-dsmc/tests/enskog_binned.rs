@@ -1,0 +1,227 @@
+//! The binned candidate proposal of the Enskog engine
+//! (`numerics.enskog_proposal = "binned"`, `docs/derivations/dsmc_enskog.md`
+//! section 9) against independent closed forms, as the default proposal is
+//! checked in `enskog_homogeneous.rs` and `enskog_validation.rs`: homogeneous
+//! elastic gas (periodic) with cells narrower than `sigma` (every candidate
+//! on the binned path) and wider than `2 sigma` (interior path, impulse form):
+//! `nu/nu_B = g(phi)` (Carnahan-Starling), `p/(nT) = 1 + 4 phi g(phi)`, and the
+//! impurity (mu = 2, omega = 2) collision frequency over its Boltzmann value
+//! `= chi0(phi, omega)` (BMCSL); the mechanically identical impurity in the
+//! Case I slab (no segregation, `T0 = T`); checkpoint bit-identity.
+
+use granseg_analysis::profile::{BlockProfile, field};
+use granseg_core::Dimension;
+use granseg_dsmc::DsmcConfig;
+use granseg_dsmc::config::{DriveKind, EnskogProposal, ImpuritySpecies, WallKind};
+use granseg_dsmc::enskog::{self, EnskogOptions, EnskogSlab, density_for_volume_fraction};
+use granseg_dsmc::sums::extra_field;
+use granseg_theory::gas::contact::{compressibility_factor, contact_value, impurity_contact_value};
+
+fn binned_config(phi: f64, particles: u64, h_sigma: f64, cells: usize) -> DsmcConfig {
+    let mut c = DsmcConfig::new(3, particles, 10.0);
+    c.system.h = None;
+    c.system.h_sigma = Some(h_sigma);
+    c.system.density = Some(density_for_volume_fraction(3, phi));
+    c.numerics.cells = Some(cells);
+    c.numerics.dt = Some(0.04);
+    c.numerics.enskog_proposal = Some(EnskogProposal::Binned);
+    c.sampling.block_time = 4.0;
+    c
+}
+
+fn mean_err(xs: &[f64]) -> (f64, f64) {
+    let m = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / m;
+    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (m - 1.0);
+    (mean, (var / m).sqrt())
+}
+
+/// Homogeneous elastic gas (periodic) with an impurity species (mu = 2,
+/// omega = 2): `(nu/nu_B, p/(nT), nu0/nu0_B)` with block errors.
+fn homogeneous(
+    phi: f64,
+    particles: u64,
+    h_sigma: f64,
+    cells: usize,
+    blocks: usize,
+    seed: u64,
+) -> [(f64, f64); 3] {
+    let mut c = binned_config(phi, particles, h_sigma, cells);
+    c.walls.lower.kind = WallKind::Specular;
+    c.walls.upper.kind = WallKind::Specular;
+    c.drive.kind = DriveKind::Elastic;
+    c.impurities.push(ImpuritySpecies {
+        name: None,
+        mu: 2.0,
+        omega: 2.0,
+        alpha0: 1.0,
+        particles: particles / 2,
+    });
+    let mut e = EnskogSlab::<3>::new(&c, EnskogOptions { periodic: true }, seed).unwrap();
+    let s = e.run_blocks(2.0, blocks);
+    let (mut a, mut b, mut q) = (vec![], vec![], vec![]);
+    for blk in &s.blocks {
+        let avg = |name: &str| {
+            let v = &blk.fields[name];
+            v.iter().sum::<f64>() / v.len() as f64
+        };
+        let n = avg(field::N);
+        let (nv, tv) = (&blk.fields[field::N], &blk.fields[field::T]);
+        let t = nv.iter().zip(tv).map(|(x, y)| x * y).sum::<f64>() / nv.len() as f64 / n;
+        a.push(
+            2.0 * avg(field::COLLISION_RATE)
+                / n
+                / (4.0 * std::f64::consts::PI.sqrt() * n * t.sqrt()),
+        );
+        b.push(avg(field::PYY) / (n * t));
+        let n0 = avg(&field::impurity(0, field::N0));
+        let r0 = avg(&field::impurity(0, extra_field::COLLISION_RATE0));
+        let s0: f64 = 1.5;
+        let g0 = (8.0 * t * 3.0 / (std::f64::consts::PI * 2.0)).sqrt();
+        q.push(r0 / n0 / (n * std::f64::consts::PI * s0 * s0 * g0));
+    }
+    [mean_err(&a), mean_err(&b), mean_err(&q)]
+}
+
+fn check_homogeneous(
+    phi: f64,
+    particles: u64,
+    h_sigma: f64,
+    cells: usize,
+    blocks: usize,
+    seed: u64,
+) {
+    let [a, b, q] = homogeneous(phi, particles, h_sigma, cells, blocks, seed);
+    let g = contact_value(Dimension::Three, phi).unwrap();
+    let z = compressibility_factor(Dimension::Three, 1.0, phi).unwrap();
+    let g0 = impurity_contact_value(Dimension::Three, phi, 2.0).unwrap();
+    println!(
+        "binned, phi = {phi}, dy = {:.3} sigma: nu/nu_B = {:.4} +- {:.4} (g = {g:.4}); p/nT = {:.4} +- {:.4} ({z:.4}); nu0/nu0_B = {:.4} +- {:.4} (chi0 = {g0:.4})",
+        h_sigma / cells as f64,
+        a.0,
+        a.1,
+        b.0,
+        b.1,
+        q.0,
+        q.1
+    );
+    // 4 standard errors plus the O(dt^2, dy) allowance of 0.5 % (as enskog_homogeneous.rs)
+    assert!((a.0 - g).abs() < 4.0 * a.1 + 0.005 * g, "nu");
+    assert!((b.0 - z).abs() < 4.0 * b.1 + 0.005 * z, "p");
+    assert!((q.0 - g0).abs() < 4.0 * q.1 + 0.005 * g0, "nu0");
+}
+
+#[test]
+fn binned_narrow_cells_give_the_enskog_rates_and_pressure() {
+    check_homogeneous(0.1, 8000, 20.0, 80, 12, 31);
+    check_homogeneous(0.2, 8000, 20.0, 80, 12, 32);
+}
+
+#[test]
+fn binned_wide_cells_interior_path_gives_the_enskog_rates_and_pressure() {
+    check_homogeneous(0.1, 8000, 20.0, 5, 12, 33);
+    check_homogeneous(0.2, 8000, 20.0, 5, 12, 34);
+}
+
+#[test]
+#[ignore]
+fn binned_rates_and_pressure_long() {
+    for (phi, seed) in [(0.1, 41), (0.2, 42)] {
+        check_homogeneous(phi, 40000, 20.0, 80, 40, seed);
+    }
+}
+
+/// Bulk and near-wall `n0/n` (normalised by the global ratio) and bulk `T0/T`.
+fn impurity_stats(b: &BlockProfile, y: &[f64], h: f64) -> (f64, f64, f64) {
+    let n = &b.fields[field::N];
+    let n0 = &b.fields[&field::impurity(0, field::N0)];
+    let t = &b.fields[field::T];
+    let t0 = &b.fields[&field::impurity(0, field::T0)];
+    let tot: f64 = n.iter().sum::<f64>() / n0.iter().sum::<f64>();
+    let (mut bulk, mut nb, mut outer, mut no, mut tr, mut nt) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    for c in 0..y.len() {
+        let r = n0[c] / n[c] * tot;
+        if y[c].abs() < 0.25 * h {
+            bulk += r;
+            nb += 1.0;
+            tr += t0[c] / t[c];
+            nt += 1.0;
+        } else {
+            outer += r;
+            no += 1.0;
+        }
+    }
+    (bulk / nb, outer / no, tr / nt)
+}
+
+/// Mechanically identical impurity (mu = omega = 1, alpha0 = alpha = 0.8) in
+/// the Case I slab at phi = 0.1 between thermal walls, cells of sigma/2.
+fn identical_impurity(particles: u64, blocks: usize, seed: u64) {
+    let mut c = binned_config(0.1, particles, 12.0, 24);
+    c.system.alpha = 0.8;
+    c.drive.kind = DriveKind::CaseI;
+    c.impurities.push(ImpuritySpecies {
+        name: None,
+        mu: 1.0,
+        omega: 1.0,
+        alpha0: 0.8,
+        particles,
+    });
+    let mut e = EnskogSlab::<3>::new(&c, EnskogOptions::default(), seed).unwrap();
+    let s = e.run_blocks(20.0, blocks);
+    let st: Vec<(f64, f64, f64)> = s
+        .blocks
+        .iter()
+        .map(|b| impurity_stats(b, &s.y, s.h))
+        .collect();
+    let (r, er) = mean_err(&st.iter().map(|x| x.2).collect::<Vec<_>>());
+    let d = mean_err(&st.iter().map(|x| x.0 - x.1).collect::<Vec<_>>());
+    println!(
+        "binned, identical impurity phi = 0.1: n0/n bulk - near walls {:.4} +- {:.4}; T0/T bulk {r:.4} +- {er:.4}",
+        d.0, d.1
+    );
+    assert!(
+        d.0.abs() < 4.0 * d.1,
+        "segregation of an identical impurity"
+    );
+    assert!((r - 1.0).abs() < 4.0 * er, "T0/T");
+}
+
+#[test]
+fn binned_identical_impurity_does_not_segregate() {
+    identical_impurity(6000, 15, 35);
+}
+
+#[test]
+#[ignore]
+fn binned_identical_impurity_does_not_segregate_long() {
+    identical_impurity(40000, 60, 45);
+}
+
+/// A binned run restored from its serialised state continues bit-identically.
+#[test]
+fn binned_checkpoint_restores_the_run_bit_identically() {
+    let mut c = binned_config(0.1, 2000, 12.0, 48);
+    c.system.alpha = 0.8;
+    c.drive.kind = DriveKind::CaseI;
+    c.sampling.block_time = 1.0;
+    c.impurities.push(ImpuritySpecies {
+        name: None,
+        mu: 2.0,
+        omega: 1.5,
+        alpha0: 0.8,
+        particles: 500,
+    });
+    let mut a = enskog::EnskogRun::new(&c, EnskogOptions::default(), 36).unwrap();
+    a.advance(60);
+    a.start_sampling();
+    a.advance(7);
+    let json = serde_json::to_string(&a.state()).unwrap();
+    let st: enskog::EnskogState = serde_json::from_str(&json).unwrap();
+    let mut b = enskog::EnskogRun::from_state(st).unwrap();
+    let left = a.steps_per_block() - a.block_steps();
+    a.advance(left);
+    b.advance(left);
+    assert_eq!(a.take_block(), b.take_block());
+    assert_eq!(a.state(), b.state());
+}
