@@ -278,7 +278,9 @@ pub struct NumericsConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cells: Option<usize>,
     /// Number of cell blocks (units of parallel work; results depend on it,
-    /// not on the thread count). Default `min(cells, 32)`.
+    /// not on the thread count). Default `min(cells, 16)` (fewer block
+    /// boundaries, fewer leavers through the block lists:
+    /// `docs/derivations/dsmc_performance.md` section 9).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cell_blocks: Option<usize>,
     /// Interval of the internal monitor (steady state, Case II feedback), mean free times (default 5).
@@ -504,7 +506,7 @@ impl DsmcConfig {
                 ),
             ));
         }
-        let cell_blocks = self.numerics.cell_blocks.unwrap_or(cells.min(32));
+        let cell_blocks = self.numerics.cell_blocks.unwrap_or(cells.min(16));
         if cell_blocks == 0 || cell_blocks > cells || cell_blocks > 65535 {
             return Err(DsmcError::invalid(
                 "numerics.cell_blocks",
