@@ -243,6 +243,12 @@ impl<const D: usize> Set<D> {
     }
 
     fn sort(&mut self, grid: &Grid) {
+        self.sort_with_flight(grid, |_, _| {});
+    }
+
+    /// Counting sort by (cell, interior first), after applying `flight` to
+    /// every particle in the same pass (the free flight of a step).
+    fn sort_with_flight<F: FnMut(&mut f64, &mut [f64; D])>(&mut self, grid: &Grid, mut flight: F) {
         let n = self.y.len();
         let cells = grid.cells;
         if self.bounds.len() != cells {
@@ -250,7 +256,9 @@ impl<const D: usize> Set<D> {
         }
         self.cell.resize(n, 0);
         let mut counts = vec![0u32; 2 * cells + 1];
-        for (b, &y) in self.cell.iter_mut().zip(&self.y) {
+        for ((b, y), v) in self.cell.iter_mut().zip(&mut self.y).zip(&mut self.v) {
+            flight(y, v);
+            let y = *y;
             let c = grid.cell_of(y);
             let k = 2 * c + usize::from(!Self::interior(&self.bounds, y, c));
             *b = k as u32;
@@ -1168,21 +1176,29 @@ impl<const D: usize> EnskogSlab<D> {
         }
     }
 
+    /// Free flight of a set (walls, or periodic in y) and its sort by cell, in one pass.
     fn stream_set(&self, set: &mut Set<D>, key: u64) {
         let dt = self.dv.dt;
         let h = self.dv.h;
         let half = 0.5 * h;
         let mut rng: Option<Rng> = None;
         let k = (self.seed, self.step, key, PURPOSE_FLIGHT);
-        for (y, v) in set.y.iter_mut().zip(set.v.iter_mut()) {
-            if self.opts.periodic {
+        let (periodic, walls, mass) = (self.opts.periodic, &self.walls, set.mass);
+        set.sort_with_flight(&self.grid, |y, v| {
+            if periodic {
                 let mut yn = *y + v[1] * dt;
                 yn -= h * ((yn + half) / h).floor();
                 *y = yn.clamp(-half, half);
             } else {
-                free_flight(y, v, dt, half, &self.walls, set.mass, &mut rng, k);
+                // the no-wall case of `free_flight`, inline
+                let yn = *y + v[1] * dt;
+                if yn <= half && yn >= -half {
+                    *y = yn;
+                } else {
+                    free_flight(y, v, dt, half, walls, mass, &mut rng, k);
+                }
             }
-        }
+        });
     }
 
     /// Local contact values per cell from the running average of the count.
@@ -1228,13 +1244,11 @@ impl<const D: usize> EnskogSlab<D> {
         let mut gas = std::mem::take(&mut self.gas);
         if self.step > 0 {
             self.stream_set(&mut gas, 0);
-            gas.sort(&self.grid);
         }
         let mut imp = std::mem::take(&mut self.imp);
         if self.step > 0 {
             for (k, p) in imp.iter_mut().enumerate() {
                 self.stream_set(p, 1 + k as u64);
-                p.sort(&self.grid);
             }
         }
         self.collide_all(&mut gas, &mut imp);

@@ -12,7 +12,8 @@
 //! the end. Environment (optional): `ENSKOG_BENCH_ROUNDS`
 //! (default 1), `ENSKOG_BENCH_PHI` (comma-separated, default `1e-4,0.1,0.2`),
 //! `ENSKOG_BENCH_N` (default 200000), `ENSKOG_BENCH_BOLTZMANN=0` to skip the
-//! Boltzmann runs (profiling).
+//! Boltzmann runs and `ENSKOG_BENCH_PROPOSAL=uniform` or `binned` to run one
+//! proposal only (profiling).
 
 fn env_or<T: std::str::FromStr>(key: &str, default: T) -> T {
     std::env::var(key)
@@ -51,6 +52,7 @@ fn enskog_vs_boltzmann_collisions_per_cpu_second() {
         .collect();
     let mut b_rate = Vec::new();
     let proposals = [EnskogProposal::Uniform, EnskogProposal::Binned];
+    let only = std::env::var("ENSKOG_BENCH_PROPOSAL").unwrap_or_default();
     let mut e_rate = vec![Vec::new(); 2 * phis.len()];
     let mut ratio = vec![Vec::new(); 2 * phis.len()];
     for round in 0..rounds {
@@ -74,6 +76,9 @@ fn enskog_vs_boltzmann_collisions_per_cpu_second() {
             .iter()
             .enumerate()
         {
+            if !only.is_empty() && !format!("{prop:?}").eq_ignore_ascii_case(&only) {
+                continue;
+            }
             let cfg = bench_config_with(n, phi, prop);
             let e = bench_run_config(&cfg, 50, 200, 1).unwrap();
             let r = b_now / e.collisions_per_cpu_s;
