@@ -4,15 +4,20 @@
 //! slots with some slack, its particles fill the first `count[c]` of them.
 //!
 //! After a free flight only the particles that changed cell (about
-//! `<|v_y|> dt / dy`, a quarter at the benchmark resolution) move in memory:
-//! each leaves a hole in its cell and is copied to the list of its destination
-//! block. At the start of the next step ([`Particles::fill`]) the arrivals of
-//! each cell, in the fixed order (source block, flight order), fill its holes
-//! in ascending order; extra arrivals are appended, extra holes are closed by
-//! moving the last particles of the cell down. A cell that would overflow its
-//! region triggers a serial re-layout with the same result. Everything is
-//! parallel over fixed cell blocks and deterministic: the order of the
-//! particles in a cell does not depend on the number of threads.
+//! `<|v_y|> dt / dy`, a quarter at the benchmark resolution) move in memory.
+//! Within a block, the up-leavers of cell `c - 1` and the down-leavers of
+//! cell `c` (each in ascending slot order) are paired in order and exchange
+//! their slots, so each of them moves once. Every other leaver (unpaired,
+//! crossing a block boundary, or jumping further than one cell) leaves a hole
+//! in its cell and is copied to the list of its destination block. At the
+//! start of the next step ([`Particles::fill`]) the arrivals of each cell, in
+//! the fixed order (source block, list order), fill its holes in ascending
+//! order; extra arrivals are appended, extra holes are closed by moving the
+//! last particles of the cell down. A cell that would overflow its region
+//! triggers a serial re-layout with the same result. Everything is parallel
+//! over fixed cell blocks and deterministic: the order of the particles in a
+//! cell does not depend on the number of threads
+//! (`docs/derivations/dsmc_performance.md`, sections 2 and 9).
 
 use granseg_core::rng::{Rng, stream};
 use rand::RngExt;
@@ -229,6 +234,8 @@ const WALL_FLAG: u32 = 2;
 const LEAVE_FLAG: u32 = 1;
 /// Flag of a position above its cell.
 const UP_FLAG: u32 = 4;
+/// Flag of a position outside its cell and its two neighbours.
+const FAR_FLAG: u32 = 8;
 
 /// `lo <= y < hi` (false for NaN), branch-free.
 #[inline(always)]
@@ -237,10 +244,11 @@ fn within(y: Real, lo: Real, hi: Real) -> bool {
 }
 
 /// [`LEAVE_FLAG`] if the stored position `y` is outside the cell
-/// `lo <= y < hi` (or NaN), [`UP_FLAG`] if `y >= hi`. Branch-free.
+/// `lo <= y < hi` (or NaN), [`UP_FLAG`] if `y >= hi`, [`FAR_FLAG`] if `y`
+/// is also outside the neighbouring cells, `lo2 <= y < hi2`. Branch-free.
 #[inline(always)]
-fn cell_flags(y: Real, lo: Real, hi: Real) -> u32 {
-    (!within(y, lo, hi) as u32) | (((y >= hi) as u32) << 2)
+fn cell_flags(y: Real, lo: Real, hi: Real, lo2: Real, hi2: Real) -> u32 {
+    (!within(y, lo, hi) as u32) | (((y >= hi) as u32) << 2) | ((!within(y, lo2, hi2) as u32) << 3)
 }
 
 /// Per-block work buffers of [`BlockView::flight`] (kept between steps to
@@ -796,7 +804,7 @@ impl<const D: usize> BlockView<'_, D> {
                 ys[i] = yr;
                 let out = (!inside) as u32;
                 wall |= out;
-                fl[i] = cell_flags(yr, lo, hi) | (out << 1);
+                fl[i] = cell_flags(yr, lo, hi, lo2, hi2) | (out << 1);
             }
             let wall = wall != 0;
             // 2. the wall hits, in slot order (the re-emission stream is drawn in
@@ -818,53 +826,32 @@ impl<const D: usize> BlockView<'_, D> {
                         col[i] = x as Real;
                     }
                     *yi = y as Real;
-                    *f = cell_flags(*yi, lo, hi);
+                    *f = cell_flags(*yi, lo, hi, lo2, hi2);
                 }
             }
             // 3. the slots of the leavers down (to c - 1) and up (to c + 1),
-            //    branch-free and ascending; then those that go further
-            //    (rare) are moved to their own list
+            //    branch-free and ascending; then those that go further (rare)
             grow(&mut k.dn, n);
             grow(&mut k.up, n);
             let (dn, up) = (&mut k.dn[..n], &mut k.up[..n]);
-            let (mut nd, mut nu) = (0usize, 0usize);
+            let (mut nd, mut nu, mut any) = (0usize, 0usize, 0u32);
+            const KIND: u32 = LEAVE_FLAG | UP_FLAG | FAR_FLAG;
             for (s, &f) in fl.iter().enumerate() {
                 dn[nd] = s as u32;
                 up[nu] = s as u32;
-                nd += (f & (LEAVE_FLAG | UP_FLAG) == LEAVE_FLAG) as usize;
-                nu += (f & (LEAVE_FLAG | UP_FLAG) == LEAVE_FLAG | UP_FLAG) as usize;
+                nd += (f & KIND == LEAVE_FLAG) as usize;
+                nu += (f & KIND == LEAVE_FLAG | UP_FLAG) as usize;
+                any |= f;
             }
-            let far_dn = dn[..nd].iter().fold(false, |a, &s| {
-                a | !within(ys[s as usize], lo2, Real::INFINITY)
-            });
-            let far_up = up[..nu].iter().fold(false, |a, &s| {
-                a | !within(ys[s as usize], Real::NEG_INFINITY, hi2)
-            });
             let mut nf = 0;
-            if far_dn || far_up {
-                let mut far: Vec<u32> = dn[..nd]
-                    .iter()
-                    .chain(&up[..nu])
-                    .copied()
-                    .filter(|&s| !within(ys[s as usize], lo2, hi2))
-                    .collect();
-                far.sort_unstable();
-                let keep = |v: &mut [u32], m: usize| {
-                    let mut j = 0;
-                    for t in 0..m {
-                        let s = v[t];
-                        if within(ys[s as usize], lo2, hi2) {
-                            v[j] = s;
-                            j += 1;
-                        }
+            if any & FAR_FLAG != 0 {
+                for (s, &f) in fl.iter().enumerate() {
+                    if f & FAR_FLAG != 0 {
+                        grow(&mut k.far, nf + 1);
+                        k.far[nf] = s as u32;
+                        nf += 1;
                     }
-                    j
-                };
-                nd = keep(dn, nd);
-                nu = keep(up, nu);
-                nf = far.len();
-                grow(&mut k.far, nf);
-                k.far[..nf].copy_from_slice(&far);
+                }
             }
             // 4. exchange with the up-leavers of the previous cell, then the
             //    previous cell is complete
