@@ -105,6 +105,10 @@ pub struct MarginalSpec {
     pub wall_margin: f64,
     /// A species is resolved when `|Lambda| > z_resolved sigma` (default 2).
     pub z_resolved: f64,
+    /// Candidate proposal of the Enskog engine (`numerics.enskog_proposal`;
+    /// default `uniform`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proposal: Option<crate::config::EnskogProposal>,
 }
 
 impl MarginalSpec {
@@ -137,6 +141,7 @@ impl MarginalSpec {
             transient: 200.0,
             wall_margin: 2.0,
             z_resolved: 2.0,
+            proposal: None,
         }
     }
 
@@ -188,6 +193,7 @@ impl MarginalSpec {
         c.drive.xi = XiSource::Measured;
         c.numerics.cells = Some(self.cells);
         c.numerics.dt = Some(self.dt);
+        c.numerics.enskog_proposal = self.proposal;
         c.sampling.block_time = self.block_time;
         c.sampling.blocks = self.blocks;
         for (k, &(mu, omega)) in species.iter().enumerate() {

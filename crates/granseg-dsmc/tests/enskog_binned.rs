@@ -225,3 +225,60 @@ fn binned_checkpoint_restores_the_run_bit_identically() {
     assert_eq!(a.take_block(), b.take_block());
     assert_eq!(a.state(), b.state());
 }
+
+/// `Lambda = 0`, `chi = 1` of a mechanically identical impurity species in the
+/// Case I slab at phi = 0.1 with the binned proposal (the state of
+/// `marginal_fixed_points::identical_impurity_lambda_converged`: 20000 +
+/// 20000 particles, dt = 0.02, 48 cells, 30 + 30 mean free times of
+/// transient, 36 blocks of 5, three replicas or `BINNED_REPLICAS`).
+#[test]
+#[ignore]
+fn binned_identical_impurity_lambda_converged() {
+    use granseg_dsmc::marginal::{
+        MarginalSpec, combine_replicas, measure_fixed_points, replica_seed,
+    };
+    let mut spec = MarginalSpec::fig4(1.0);
+    spec.dt = 0.02;
+    spec.cells = 48;
+    spec.particles = 20000;
+    spec.impurities_per_species = 20000;
+    spec.blocks = 36;
+    spec.transient = 30.0;
+    spec.proposal = match std::env::var("BINNED_PROPOSAL").as_deref() {
+        Ok("uniform") => Some(EnskogProposal::Uniform),
+        _ => Some(EnskogProposal::Binned),
+    };
+    if std::env::var("BINNED_FOURIER").is_ok() {
+        spec.alpha = 1.0;
+        spec.alpha0 = 1.0;
+        spec.temperature_ratio = 2.0;
+    }
+    let reps: u64 = std::env::var("BINNED_REPLICAS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(3);
+    let runs: Vec<_> = (0..reps)
+        .map(|k| {
+            let r = measure_fixed_points(&spec, &[(1.0, 1.0)], replica_seed(4100, k))
+                .unwrap()
+                .species;
+            println!(
+                "  replica {k}: Lambda = {:+.4} +- {:.4}, chi = {:.4}",
+                r[0].lambda.value, r[0].lambda.error, r[0].chi.value
+            );
+            r
+        })
+        .collect();
+    let c = &combine_replicas(&runs).unwrap()[0];
+    println!(
+        "binned, identical impurity: Lambda = {:+.4} +- {:.4} (replica err {:.4}, jackknife {:.4}), chi = {:.4} +- {:.4}",
+        c.combined.lambda.value,
+        c.combined.lambda.error,
+        c.replica_error,
+        c.jackknife_error,
+        c.combined.chi.value,
+        c.combined.chi.error
+    );
+    assert!(c.combined.lambda.value.abs() < 4.0 * c.combined.lambda.error);
+    assert!((c.combined.chi.value - 1.0).abs() < 4.0 * c.combined.chi.error + 1e-3);
+}
