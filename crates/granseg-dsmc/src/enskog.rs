@@ -599,6 +599,23 @@ impl PartnerBins {
     }
 }
 
+/// The partner of gas particle `i` (slot in cell `c`) drawn uniformly among
+/// the gas particles of cell `cj` other than `i`, from the low 32 bits of `r`
+/// (multiply-shift, `jl = (r_lo n_j) >> 32`); cell `c` holds slots
+/// `off[c]..off[c+1]`. Returns `(j, n_j)`, `n_j` the number of possible
+/// partners, or `None` if there is none.
+#[inline]
+fn gas_partner(off: &[usize], c: usize, cj: usize, i: usize, r: u64) -> Option<(usize, usize)> {
+    let same = cj == c;
+    let nj = (off[cj + 1] - off[cj]) - usize::from(same);
+    if nj == 0 {
+        return None;
+    }
+    let jl = (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+    let j0 = off[cj] + jl;
+    Some((if same && j0 >= i { j0 + 1 } else { j0 }, nj))
+}
+
 /// The d = 3 boundary candidate after its partner is drawn (`dsmc_enskog.md`
 /// section 9): `g = v_i - v_j`, `t = s_y` (the drawn displacement over
 /// `sigma_ij`), `num_chi_nj = chi(mid) N_j`, `x = U den` with `U` uniform and
@@ -1475,8 +1492,9 @@ impl<const D: usize> EnskogSlab<D> {
                             // interior: the partner is in c whatever s; draw j,
                             // accept with |g|/g_max, then s with density ~ |s.g|
                             let i = g0 + (((r >> 32) * n_a as u64) >> 32) as usize;
-                            let jl = (((r & 0xFFFF_FFFF) * (n_c - 1) as u64) >> 32) as usize;
-                            let j = if g0 + jl >= i { g0 + jl + 1 } else { g0 + jl };
+                            let Some((j, _)) = gas_partner(&gas.off, c, c, i, r) else {
+                                continue;
+                            };
                             let mut g = [0.0; D];
                             let mut g2 = 0.0;
                             for k in 0..D {
@@ -1508,16 +1526,8 @@ impl<const D: usize> EnskogSlab<D> {
                                 self.totals.beyond_wall += 1;
                                 continue;
                             };
-                            let same = cj == c;
-                            let nj = count(cj) - usize::from(same);
-                            if nj == 0 {
+                            let Some((j, nj)) = gas_partner(&gas.off, c, cj, i, r) else {
                                 continue;
-                            }
-                            let jl = (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
-                            let j = if same {
-                                if g0 + jl >= i { g0 + jl + 1 } else { g0 + jl }
-                            } else {
-                                gas.off[cj] + jl
                             };
                             let (vi, vj) = (gas.v[i], gas.v[j]);
                             let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
@@ -1552,16 +1562,8 @@ impl<const D: usize> EnskogSlab<D> {
                                 self.totals.beyond_wall += 1;
                                 continue;
                             };
-                            let same = cj == c;
-                            let nj = count(cj) - usize::from(same);
-                            if nj == 0 {
+                            let Some((j, nj)) = gas_partner(&gas.off, c, cj, i, r) else {
                                 continue;
-                            }
-                            let jl = (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
-                            let j = if same {
-                                if g0 + jl >= i { g0 + jl + 1 } else { g0 + jl }
-                            } else {
-                                gas.off[cj] + jl
                             };
                             let mut sg = 0.0;
                             for k in 0..D {
