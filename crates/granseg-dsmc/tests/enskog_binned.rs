@@ -9,7 +9,9 @@
 //! `= chi0(phi, omega)` (BMCSL); the mechanically identical impurity in the
 //! Case I slab (no segregation, `T0 = T`); checkpoint bit-identity.
 
-use granseg_analysis::profile::{BlockProfile, field};
+mod common;
+use common::{impurity_stats, mean_err};
+use granseg_analysis::profile::field;
 use granseg_core::Dimension;
 use granseg_dsmc::DsmcConfig;
 use granseg_dsmc::config::{DriveKind, EnskogProposal, ImpuritySpecies, WallKind};
@@ -27,13 +29,6 @@ fn binned_config(phi: f64, particles: u64, h_sigma: f64, cells: usize) -> DsmcCo
     c.numerics.enskog_proposal = Some(EnskogProposal::Binned);
     c.sampling.block_time = 4.0;
     c
-}
-
-fn mean_err(xs: &[f64]) -> (f64, f64) {
-    let m = xs.len() as f64;
-    let mean = xs.iter().sum::<f64>() / m;
-    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (m - 1.0);
-    (mean, (var / m).sqrt())
 }
 
 /// Homogeneous elastic gas (periodic) with an impurity species (mu = 2,
@@ -129,29 +124,6 @@ fn binned_rates_and_pressure_long() {
     for (phi, seed) in [(0.1, 41), (0.2, 42)] {
         check_homogeneous(phi, 40000, 20.0, 80, 40, seed);
     }
-}
-
-/// Bulk and near-wall `n0/n` (normalised by the global ratio) and bulk `T0/T`.
-fn impurity_stats(b: &BlockProfile, y: &[f64], h: f64) -> (f64, f64, f64) {
-    let n = &b.fields[field::N];
-    let n0 = &b.fields[&field::impurity(0, field::N0)];
-    let t = &b.fields[field::T];
-    let t0 = &b.fields[&field::impurity(0, field::T0)];
-    let tot: f64 = n.iter().sum::<f64>() / n0.iter().sum::<f64>();
-    let (mut bulk, mut nb, mut outer, mut no, mut tr, mut nt) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for c in 0..y.len() {
-        let r = n0[c] / n[c] * tot;
-        if y[c].abs() < 0.25 * h {
-            bulk += r;
-            nb += 1.0;
-            tr += t0[c] / t[c];
-            nt += 1.0;
-        } else {
-            outer += r;
-            no += 1.0;
-        }
-    }
-    (bulk / nb, outer / no, tr / nt)
 }
 
 /// Mechanically identical impurity (mu = omega = 1, alpha0 = alpha = 0.8) in

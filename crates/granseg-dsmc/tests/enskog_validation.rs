@@ -2,6 +2,8 @@
 //! identical impurity (chi = 1, no segregation) and the dilute limit against
 //! the Boltzmann engine (an independent code path).
 
+mod common;
+use common::{impurity_stats, mean_err};
 use granseg_analysis::profile::{BlockProfile, field};
 use granseg_core::Dimension;
 use granseg_dsmc::config::{DriveKind, ImpuritySpecies, WallKind};
@@ -18,13 +20,6 @@ fn dense_config(d: u32, phi: f64, particles: u64, h_sigma: f64, cells: usize) ->
     c.numerics.dt = Some(0.04);
     c.sampling.block_time = 4.0;
     c
-}
-
-fn mean_err(xs: &[f64]) -> (f64, f64) {
-    let m = xs.len() as f64;
-    let mean = xs.iter().sum::<f64>() / m;
-    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (m - 1.0);
-    (mean, (var / m).sqrt())
 }
 
 #[test]
@@ -88,30 +83,6 @@ fn heated_gas_pressure_carries_the_inelastic_collisional_transfer() {
     let zt = compressibility_factor(Dimension::Three, alpha, phi).unwrap();
     println!("heated phi = {phi} alpha = {alpha}: p/nT = {m:.4} +- {err:.4}, Enskog {zt:.4}");
     assert!((m - zt).abs() < 4.0 * err + 0.005 * zt);
-}
-
-/// Per-block bulk and near-wall means of `n0/n` (normalised by the global
-/// ratio) and bulk `T0/T`.
-fn impurity_stats(b: &BlockProfile, y: &[f64], h: f64) -> (f64, f64, f64) {
-    let n = &b.fields[field::N];
-    let n0 = &b.fields[&field::impurity(0, field::N0)];
-    let t = &b.fields[field::T];
-    let t0 = &b.fields[&field::impurity(0, field::T0)];
-    let tot: f64 = n.iter().sum::<f64>() / n0.iter().sum::<f64>();
-    let (mut bulk, mut nb, mut outer, mut no, mut tr, mut nt) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    for c in 0..y.len() {
-        let r = n0[c] / n[c] * tot;
-        if y[c].abs() < 0.25 * h {
-            bulk += r;
-            nb += 1.0;
-            tr += t0[c] / t[c];
-            nt += 1.0;
-        } else {
-            outer += r;
-            no += 1.0;
-        }
-    }
-    (bulk / nb, outer / no, tr / nt)
 }
 
 /// Mechanically identical impurity (mu = omega = 1, alpha0 = alpha = 0.8) in
