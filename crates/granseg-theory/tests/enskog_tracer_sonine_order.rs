@@ -15,6 +15,7 @@
 
 #![allow(clippy::needless_range_loop)] // index-heavy small linear algebra
 
+mod common;
 use granseg_core::numerics::{gauss_legendre, integrate};
 use granseg_core::{Dimension, Impurity, Mechanics};
 use granseg_theory::diffusion::SonineApproximation;
@@ -63,43 +64,10 @@ fn ds2(d: f64, c: f64) -> f64 {
     c - (d + 2.0) / 2.0
 }
 
-/// Gauss-Hermite rule for the standard normal density (Newton on the orthonormal recurrence).
+/// Gauss-Hermite rule for the standard normal density: the shared rule for
+/// `exp(-t^2)` ([`common::gauss_hermite`]) with `x = sqrt(2) t`, `w -> w/sqrt(pi)`.
 fn gauss_hermite_normal(n: usize) -> (Vec<f64>, Vec<f64>) {
-    let pim4 = PI.powf(-0.25);
-    let mut x = vec![0.0; n];
-    let mut w = vec![0.0; n];
-    let m = n.div_ceil(2);
-    let mut z = 0.0;
-    for i in 0..m {
-        z = match i {
-            0 => (2.0 * n as f64 + 1.0).sqrt() - 1.85575 * (2.0 * n as f64 + 1.0).powf(-1.0 / 6.0),
-            1 => z - 1.14 * (n as f64).powf(0.426) / z,
-            2 => 1.86 * z - 0.86 * x[0],
-            3 => 1.91 * z - 0.91 * x[1],
-            _ => 2.0 * z - x[i - 2],
-        };
-        let mut pp = 0.0;
-        for _ in 0..200 {
-            let (mut p1, mut p2) = (pim4, 0.0);
-            for j in 0..n {
-                let p3 = p2;
-                p2 = p1;
-                p1 = z * (2.0 / (j as f64 + 1.0)).sqrt() * p2
-                    - (j as f64 / (j as f64 + 1.0)).sqrt() * p3;
-            }
-            pp = (2.0 * n as f64).sqrt() * p2;
-            let dz = p1 / pp;
-            z -= dz;
-            if dz.abs() < 1e-15 {
-                break;
-            }
-        }
-        x[i] = z;
-        x[n - 1 - i] = -z;
-        w[i] = 2.0 / (pp * pp);
-        w[n - 1 - i] = w[i];
-    }
-    // physicists' (weight e^{-t^2}) -> standard normal
+    let (x, w) = common::gauss_hermite(n);
     let nodes = x.iter().map(|t| t * 2f64.sqrt()).collect();
     let weights = w.iter().map(|v| v / PI.sqrt()).collect();
     (nodes, weights)
