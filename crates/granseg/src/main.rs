@@ -29,6 +29,9 @@ enum Command {
     Sweep(cli::sweep::Args),
     /// Benchmarks of the engines (throughputs).
     Bench(cli::bench::Args),
+    /// Analysis of finished runs (replicas of one run combined).
+    #[command(alias = "analyze")]
+    Analyse(cli::analyse::Args),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
         Command::Reproduce(a) => cli::reproduce::run(a),
         Command::Sweep(a) => cli::sweep::run(a),
         Command::Bench(a) => cli::bench::run(a),
+        Command::Analyse(a) => cli::analyse::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,5 +1,6 @@
 //! Subcommands of the `granseg` binary, one module each.
 
+pub mod analyse;
 pub mod bench;
 pub mod dsmc;
 pub mod format;

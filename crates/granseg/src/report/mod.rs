@@ -10,6 +10,8 @@
 //! Deviation of a simulation value `s +- e` from a theory value `t`:
 //! `100 (s - t)/|t|` percent and `(s - t)/e` error bars.
 
+pub mod replicas;
+
 use crate::figures::{Axis, DataPoint, Figure, Line, Points, Rgb};
 use crate::recipes::engine::{Measurement, measurement};
 use crate::recipes::sweep::RunOutcome;
