@@ -255,16 +255,7 @@ pub(crate) struct CellOut {
 /// component, with the cell mean of the kicks removed and `a` scaled by
 /// `sqrt(N/(N-1))` so that each particle still gains `(d/2) m xi^2 dt`
 /// exactly on average and the cell momentum is conserved. Returns the energy
-/// injected.
-pub(crate) fn kick_gas<const D: usize, V: Velocity<D>>(
-    v: &mut [V],
-    xi2_dt: f64,
-    rng: &mut Rng,
-) -> f64 {
-    kick_gas_set(v, xi2_dt, rng)
-}
-
-/// [`kick_gas`] for any [`Velocities`].
+/// injected. For any [`Velocities`].
 pub(crate) fn kick_gas_set<const D: usize, S: Velocities<D> + ?Sized>(
     v: &mut S,
     xi2_dt: f64,
@@ -304,17 +295,7 @@ pub(crate) fn kick_gas_set<const D: usize, S: Velocities<D> + ?Sized>(
 }
 
 /// Independent white-noise kicks `dv = sqrt(xi^2 dt) z` to test particles of
-/// mass `m0`; returns the energy injected.
-pub(crate) fn kick_test<const D: usize, V: Velocity<D>>(
-    v: &mut [V],
-    xi2_dt: f64,
-    mass: f64,
-    rng: &mut Rng,
-) -> f64 {
-    kick_test_set(v, xi2_dt, mass, rng)
-}
-
-/// [`kick_test`] for any [`Velocities`].
+/// mass `m0`; returns the energy injected. For any [`Velocities`].
 pub(crate) fn kick_test_set<const D: usize, S: Velocities<D> + ?Sized>(
     v: &mut S,
     xi2_dt: f64,

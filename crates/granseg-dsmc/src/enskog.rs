@@ -41,12 +41,13 @@
 //! parts in [`field_enskog`].
 
 use crate::collide::{
-    SpeciesKernel, collide_pair_h, contact_direction, contact_impulse_3d, kick_gas, kick_test, unit,
+    Columns, SpeciesKernel, Velocities, collide_pair_h, contact_direction, contact_impulse_3d,
+    kick_gas_set, kick_test_set, unit,
 };
 use crate::config::{Derived, DriveKind, DsmcConfig, EnskogProposal, WallKind, XiSource};
 use crate::engine::{MonitorRecord, ParticleState, SteadyState};
 use crate::error::{DsmcError, Result};
-use crate::particles::{Grid, Wall, free_flight};
+use crate::particles::{Grid, Particles, Real, Wall};
 use crate::sums::{
     self, FieldScale, Sums, add_gas_moments, add_imp_moments, gas_stride, imp_stride, rate_stride,
 };
@@ -197,27 +198,41 @@ pub struct EnskogTotals {
     pub impurity_candidates: u64,
 }
 
-/// One particle set, sorted by cell; within each cell the particles whose
-/// whole contact range `[y - reach, y + reach]` lies inside the cell
-/// ("interior", `off[c]..split[c]`) come first, the others
-/// (`split[c]..off[c + 1]`) after them.
+/// One particle set in the in-place cell storage of the Boltzmann engine
+/// ([`Particles`]: `f32` positions and velocity columns, each cell a region
+/// of slots, only the cell leavers moved after a free flight). Within each
+/// cell the particles whose whole contact range `[y - reach, y + reach]` lies
+/// inside the cell ("interior", the first `n_in[c]` of the cell) come first,
+/// the others after them ([`Set::partition`], after every free flight).
 #[derive(Debug, Clone, Default)]
 struct Set<const D: usize> {
-    y: Vec<f64>,
-    v: Vec<[f64; D]>,
-    off: Vec<usize>,
-    split: Vec<usize>,
-    mass: f64,
-    /// Contact distance with a gas particle (`1` gas, `sigma_k` impurity `k`).
-    reach: f64,
-    cell: Vec<u32>,
-    y2: Vec<f64>,
-    v2: Vec<[f64; D]>,
-    /// Interior interval of each cell ([`Set::interior_bounds`]).
+    p: Particles<D>,
+    /// Interior particles per cell (the first ones of the cell).
+    n_in: Vec<u32>,
+    /// Interior interval of each cell ([`Set::interior_bounds`] for the
+    /// contact distance with a gas particle, `1` gas, `sigma_k` impurity `k`).
     bounds: Vec<(f64, f64)>,
 }
 
 impl<const D: usize> Set<D> {
+    /// A set at positions `y` with velocities `v` (stored rounded to `f32`),
+    /// sorted by cell and partitioned. The cells are those of the rounded
+    /// positions (the storage decides membership on the stored values).
+    fn new(y: Vec<f64>, v: Vec<[f64; D]>, mass: f64, reach: f64, grid: &Grid) -> Self {
+        let y = y.into_iter().map(|x| x as Real as f64).collect();
+        Set::from_particles(Particles::new(y, v, mass, grid), reach, grid)
+    }
+
+    fn from_particles(p: Particles<D>, reach: f64, grid: &Grid) -> Self {
+        let mut s = Set {
+            p,
+            n_in: vec![0; grid.cells],
+            bounds: Self::interior_bounds(grid, reach),
+        };
+        s.partition();
+        s
+    }
+
     /// The interval `[ilo, ihi]` of positions in cell `c` that are interior:
     /// every partner point `y - reach s_y` and midpoint lies in `c` (so the
     /// partner cell does not depend on the contact direction). Cell `c` is
@@ -235,82 +250,62 @@ impl<const D: usize> Set<D> {
             .collect()
     }
 
-    /// Whether a particle at `y` in cell `c` is interior ([`Self::interior_bounds`]).
-    #[inline(always)]
-    fn interior(bounds: &[(f64, f64)], y: f64, c: usize) -> bool {
-        let (a, b) = bounds[c];
-        (y >= a) & (y <= b)
-    }
-
-    fn sort(&mut self, grid: &Grid) {
-        self.sort_with_flight(grid, |_, _| {});
-    }
-
-    /// Counting sort by (cell, interior first), after applying `flight` to
-    /// every particle in the same pass (the free flight of a step).
-    fn sort_with_flight<F: FnMut(&mut f64, &mut [f64; D])>(&mut self, grid: &Grid, mut flight: F) {
-        let n = self.y.len();
-        let cells = grid.cells;
-        if self.bounds.len() != cells {
-            self.bounds = Self::interior_bounds(grid, self.reach);
+    /// Interior particles first within each cell, in place: the first
+    /// non-interior slot from the front is exchanged with the last interior
+    /// slot from the back until they meet (a no-op on a partitioned cell, so
+    /// a restored state keeps its order). Skipped (all counts 0) when no
+    /// position can be interior (`2 reach` wider than a cell).
+    fn partition(&mut self) {
+        let cells = self.bounds.len();
+        self.n_in.resize(cells, 0);
+        if self.bounds.first().is_none_or(|&(a, b)| a > b) {
+            self.n_in.fill(0);
+            return;
         }
-        self.cell.resize(n, 0);
-        let mut counts = vec![0u32; 2 * cells + 1];
-        for ((b, y), v) in self.cell.iter_mut().zip(&mut self.y).zip(&mut self.v) {
-            flight(y, v);
-            let y = *y;
-            let c = grid.cell_of(y);
-            let k = 2 * c + usize::from(!Self::interior(&self.bounds, y, c));
-            *b = k as u32;
-            counts[k + 1] += 1;
-        }
-        for b in 0..2 * cells {
-            counts[b + 1] += counts[b];
-        }
-        self.off.clear();
-        self.split.clear();
+        let s = self.p.slots_mut();
+        let (y, mut v) = (s.y, s.v);
         for c in 0..cells {
-            self.off.push(counts[2 * c] as usize);
-            self.split.push(counts[2 * c + 1] as usize);
+            let (a, b) = self.bounds[c];
+            let inside = |x: Real| {
+                let x = x as f64;
+                (x >= a) & (x <= b)
+            };
+            let s0 = s.base[c];
+            let (mut lo, mut hi) = (s0, s0 + s.count[c] as usize);
+            loop {
+                while lo < hi && inside(y[lo]) {
+                    lo += 1;
+                }
+                while lo < hi && !inside(y[hi - 1]) {
+                    hi -= 1;
+                }
+                if lo >= hi {
+                    break;
+                }
+                hi -= 1;
+                y.swap(lo, hi);
+                for col in v.iter_mut() {
+                    col.swap(lo, hi);
+                }
+                lo += 1;
+            }
+            self.n_in[c] = (lo - s0) as u32;
         }
-        self.off.push(counts[2 * cells] as usize);
-        self.y2.resize(n, 0.0);
-        self.v2.resize(n, [0.0; D]);
-        for i in 0..n {
-            let b = self.cell[i] as usize;
-            let k = counts[b] as usize;
-            counts[b] += 1;
-            self.y2[k] = self.y[i];
-            self.v2[k] = self.v[i];
-        }
-        std::mem::swap(&mut self.y, &mut self.y2);
-        std::mem::swap(&mut self.v, &mut self.v2);
     }
 
-    /// Interior particles first within each cell (stable), for a set whose
-    /// cell offsets are known (a restored state); a no-op on a sorted set.
-    fn partition(&mut self, grid: &Grid) {
-        self.split.clear();
-        if self.bounds.len() != grid.cells {
-            self.bounds = Self::interior_bounds(grid, self.reach);
-        }
-        for c in 0..grid.cells {
-            let (a, b) = (self.off[c], self.off[c + 1]);
-            let mut ins: Vec<(f64, [f64; D])> = Vec::new();
-            let mut out: Vec<(f64, [f64; D])> = Vec::new();
-            for i in a..b {
-                if Self::interior(&self.bounds, self.y[i], c) {
-                    ins.push((self.y[i], self.v[i]));
-                } else {
-                    out.push((self.y[i], self.v[i]));
-                }
+    /// Positions, velocities and cell offsets in cell order (as stored).
+    fn sorted(&self) -> (Vec<f64>, Vec<[f64; D]>, Vec<usize>) {
+        let (y, v, base, count) = self.p.slots();
+        let n = self.p.len();
+        let (mut ys, mut vs, mut off) = (Vec::with_capacity(n), Vec::with_capacity(n), vec![0]);
+        for c in 0..count.len() {
+            for i in base[c]..base[c] + count[c] as usize {
+                ys.push(y[i] as f64);
+                vs.push(std::array::from_fn(|k| v[k][i] as f64));
             }
-            self.split.push(a + ins.len());
-            for (k, (y, v)) in ins.into_iter().chain(out).enumerate() {
-                self.y[a + k] = y;
-                self.v[a + k] = v;
-            }
+            off.push(ys.len());
         }
+        (ys, vs, off)
     }
 }
 
@@ -399,7 +394,6 @@ pub struct EnskogState {
 
 const PURPOSE_CELL: u64 = 1;
 const PURPOSE_INIT: u64 = 7;
-const PURPOSE_FLIGHT: u64 = 1000;
 const PURPOSE_PLACE: u64 = 11;
 
 /// A unit vector uniform on the sphere (`D = 3`, Marsaglia 1972) or circle (`D = 2`).
@@ -602,17 +596,24 @@ impl PartnerBins {
 /// The partner of gas particle `i` (slot in cell `c`) drawn uniformly among
 /// the gas particles of cell `cj` other than `i`, from the low 32 bits of `r`
 /// (multiply-shift, `jl = (r_lo n_j) >> 32`); cell `c` holds slots
-/// `off[c]..off[c+1]`. Returns `(j, n_j)`, `n_j` the number of possible
-/// partners, or `None` if there is none.
+/// `base[c]..base[c] + count[c]`. Returns `(j, n_j)`, `n_j` the number of
+/// possible partners, or `None` if there is none.
 #[inline]
-fn gas_partner(off: &[usize], c: usize, cj: usize, i: usize, r: u64) -> Option<(usize, usize)> {
+fn gas_partner(
+    base: &[usize],
+    count: &[u32],
+    c: usize,
+    cj: usize,
+    i: usize,
+    r: u64,
+) -> Option<(usize, usize)> {
     let same = cj == c;
-    let nj = (off[cj + 1] - off[cj]) - usize::from(same);
+    let nj = count[cj] as usize - usize::from(same);
     if nj == 0 {
         return None;
     }
     let jl = (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
-    let j0 = off[cj] + jl;
+    let j0 = base[cj] + jl;
     Some((if same && j0 >= i { j0 + 1 } else { j0 }, nj))
 }
 
@@ -738,7 +739,7 @@ impl<const D: usize> EnskogSlab<D> {
                 "measured for the Enskog engine (the dilute zeta* does not apply)",
             ));
         }
-        let grid = Grid::new(dv.cells, dv.h, 1);
+        let grid = Grid::new(dv.cells, dv.h, dv.cell_blocks);
         let t_hi = dv.t_upper;
         let therm = !opts.periodic
             && cfg.walls.lower.kind == WallKind::Thermal
@@ -779,15 +780,7 @@ impl<const D: usize> EnskogSlab<D> {
                 y.push(yi);
                 v.push(vi);
             }
-            let mut p = Set {
-                y,
-                v,
-                mass,
-                reach,
-                ..Set::default()
-            };
-            p.sort(&grid);
-            p
+            Set::new(y, v, mass, reach, &grid)
         };
         let gas = make(0, dv.n_gas, 1.0, 1.0);
         let mut imp = Vec::new();
@@ -818,9 +811,7 @@ impl<const D: usize> EnskogSlab<D> {
                 gmax0[c * ns + k] = 3.0 * (2.0 * t_max * 0.5 * (1.0 + 1.0 / sp.mass)).sqrt();
             }
         }
-        let counts: Vec<f64> = (0..dv.cells)
-            .map(|c| (gas.off[c + 1] - gas.off[c]) as f64)
-            .collect();
+        let counts: Vec<f64> = gas.p.slots().3.iter().map(|&n| n as f64).collect();
         Ok(EnskogSlab {
             cfg: cfg.clone(),
             opts,
@@ -864,10 +855,13 @@ impl<const D: usize> EnskogSlab<D> {
 
     /// The complete state for a checkpoint ([`EnskogState`]).
     pub fn state(&self) -> EnskogState {
-        let ps = |p: &Set<D>| ParticleState {
-            off: p.off.clone(),
-            y: p.y.clone(),
-            v: p.v.iter().flat_map(|v| v.iter().copied()).collect(),
+        let ps = |p: &Set<D>| {
+            let (y, v, off) = p.sorted();
+            ParticleState {
+                off,
+                y,
+                v: v.iter().flat_map(|v| v.iter().copied()).collect(),
+            }
         };
         EnskogState {
             config: self.cfg.clone(),
@@ -933,21 +927,11 @@ impl<const D: usize> EnskogSlab<D> {
                 p.v.chunks(D)
                     .map(|c| std::array::from_fn(|k| c[k]))
                     .collect();
-            let mut cell = Vec::with_capacity(n);
-            for c in 0..cells {
-                cell.extend(std::iter::repeat_n(c as u32, p.off[c + 1] - p.off[c]));
-            }
-            let mut set = Set {
-                y: p.y.clone(),
-                v,
-                off: p.off.clone(),
-                mass,
-                reach,
-                cell,
-                ..Set::default()
-            };
-            set.partition(&grid);
-            Ok(set)
+            // stored rounded to `f32` (exact for a state written by this
+            // version; a state of the `f64` storage before session 5
+            // continues from its rounded values)
+            let p = Particles::from_sorted(&p.y, &v, &p.off, mass, &grid);
+            Ok(Set::from_particles(p, reach, &grid))
         };
         if st.impurities.len() != e.imp.len() {
             return Err(DsmcError::State(format!(
@@ -956,9 +940,9 @@ impl<const D: usize> EnskogSlab<D> {
                 e.imp.len()
             )));
         }
-        e.gas = load(&st.gas, e.gas.y.len(), 1.0, 1.0, "gas")?;
+        e.gas = load(&st.gas, e.gas.p.len(), 1.0, 1.0, "gas")?;
         for (k, p) in st.impurities.iter().enumerate() {
-            e.imp[k] = load(p, e.imp[k].y.len(), e.masses[k], e.sigma0[k], "impurity")?;
+            e.imp[k] = load(p, e.imp[k].p.len(), e.masses[k], e.sigma0[k], "impurity")?;
         }
         let check = DsmcError::check_state_len;
         check(st.gmax.len(), e.gmax.len(), "gmax")?;
@@ -1004,24 +988,22 @@ impl<const D: usize> EnskogSlab<D> {
     /// only towards `Lambda = 0` (`docs/derivations/enskog_dsmc_validation.md`
     /// section 7.3).
     pub fn place_impurities_on_gas(&mut self) {
-        let n = self.gas.y.len();
+        let n = self.gas.p.len();
         if n == 0 {
             return;
         }
+        let (gy, gv, _) = self.gas.sorted();
         for k in 0..self.imp.len() {
             let mut rng = stream(self.seed, self.step, 1 + k as u64, PURPOSE_PLACE);
             let f = 1.0 / self.masses[k].sqrt();
-            let p = &mut self.imp[k];
-            for i in 0..p.y.len() {
+            let m = self.imp[k].p.len();
+            let (mut y, mut v) = (Vec::with_capacity(m), Vec::with_capacity(m));
+            for _ in 0..m {
                 let j = (((rng.next_u64() >> 32) * n as u64) >> 32) as usize;
-                p.y[i] = self.gas.y[j];
-                let mut v = self.gas.v[j];
-                for x in v.iter_mut() {
-                    *x *= f;
-                }
-                p.v[i] = v;
+                y.push(gy[j]);
+                v.push(gv[j].map(|x| x * f));
             }
-            p.sort(&self.grid);
+            self.imp[k] = Set::new(y, v, self.masses[k], self.sigma0[k], &self.grid);
         }
     }
 
@@ -1116,14 +1098,15 @@ impl<const D: usize> EnskogSlab<D> {
         // about 8 energy samples per monitor interval (an O(N) pass each)
         let every = (self.monitor_steps / 8).max(1);
         if self.mon_steps.is_multiple_of(every) {
-            let n = self.gas.v.len();
+            let n = self.gas.p.len();
             if n > 0 {
-                let e: f64 = self
-                    .gas
-                    .v
-                    .iter()
-                    .map(|v| v.iter().map(|x| x * x).sum::<f64>())
-                    .sum();
+                let (_, v, base, count) = self.gas.p.slots();
+                let mut e = 0.0;
+                for c in 0..count.len() {
+                    for i in base[c]..base[c] + count[c] as usize {
+                        e += v.iter().map(|col| (col[i] as f64).powi(2)).sum::<f64>();
+                    }
+                }
                 self.mon_energy += 0.5 * e / n as f64;
                 self.mon_samples += 1;
             }
@@ -1174,16 +1157,16 @@ impl<const D: usize> EnskogSlab<D> {
     pub fn totals(&self) -> EnskogTotals {
         self.totals
     }
-    /// Gas positions and velocities (sorted by cell).
-    pub fn gas(&self) -> (&[f64], &[[f64; D]]) {
-        (&self.gas.y, &self.gas.v)
+    /// Gas positions and velocities (a copy, in cell order).
+    pub fn gas(&self) -> (Vec<f64>, Vec<[f64; D]>) {
+        let (y, v, _) = self.gas.sorted();
+        (y, v)
     }
 
-    /// Heap bytes held by the gas storage (positions, velocities, sort buffers, cell keys).
+    /// Heap bytes held by the gas storage (cell regions of `f32` columns with
+    /// their slack, leaver lists, interior counts).
     fn bytes(&self) -> usize {
-        (self.gas.y.capacity() + self.gas.y2.capacity()) * 8
-            + (self.gas.v.capacity() + self.gas.v2.capacity()) * 8 * D
-            + self.gas.cell.capacity() * 4
+        self.gas.p.bytes() + self.gas.n_in.capacity() * 4 + self.gas.bounds.capacity() * 16
     }
 
     /// Advance `n` steps.
@@ -1193,29 +1176,34 @@ impl<const D: usize> EnskogSlab<D> {
         }
     }
 
-    /// Free flight of a set (walls, or periodic in y) and its sort by cell, in one pass.
+    /// Free flight of a set (walls, or periodic in y), the leavers moved to
+    /// their new cells in place ([`Particles::flight_serial`]), then the
+    /// interior particles first in each cell ([`Set::partition`]). Periodic:
+    /// the flight `y + v_y dt`, wrapped into the slab, is done here (in
+    /// double precision, stored rounded and kept between the walls rounded
+    /// inwards to `f32`), and the storage only moves the leavers (a flight
+    /// of duration 0).
     fn stream_set(&self, set: &mut Set<D>, key: u64) {
-        let dt = self.dv.dt;
-        let h = self.dv.h;
-        let half = 0.5 * h;
-        let mut rng: Option<Rng> = None;
-        let k = (self.seed, self.step, key, PURPOSE_FLIGHT);
-        let (periodic, walls, mass) = (self.opts.periodic, &self.walls, set.mass);
-        set.sort_with_flight(&self.grid, |y, v| {
-            if periodic {
-                let mut yn = *y + v[1] * dt;
-                yn -= h * ((yn + half) / h).floor();
-                *y = yn.clamp(-half, half);
-            } else {
-                // the no-wall case of `free_flight`, inline
-                let yn = *y + v[1] * dt;
-                if yn <= half && yn >= -half {
-                    *y = yn;
-                } else {
-                    free_flight(y, v, dt, half, walls, mass, &mut rng, k);
+        let mut dt = self.dv.dt;
+        if self.opts.periodic {
+            let (h, half) = (self.dv.h, 0.5 * self.dv.h);
+            let hh = {
+                let x = half as Real;
+                if x as f64 > half { x.next_down() } else { x }
+            };
+            let s = set.p.slots_mut();
+            for c in 0..s.count.len() {
+                for i in s.base[c]..s.base[c] + s.count[c] as usize {
+                    let mut yn = s.y[i] as f64 + s.v[1][i] as f64 * dt;
+                    yn -= h * ((yn + half) / h).floor();
+                    s.y[i] = (yn as Real).clamp(-hh, hh);
                 }
             }
-        });
+            dt = 0.0;
+        }
+        set.p
+            .flight_serial(&self.grid, dt, &self.walls, self.seed, self.step, key);
+        set.partition();
     }
 
     /// Local contact values per cell from the running average of the count.
@@ -1283,12 +1271,13 @@ impl<const D: usize> EnskogSlab<D> {
         let w_dy = self.dv.weight / dy;
         let eps = (dt / (self.cfg.drive.relax_time * self.dv.mean_free_time)).min(1.0);
         // local density average (for the contact value)
+        let gcount0: Vec<usize> = gas.p.slots().3.iter().map(|&n| n as usize).collect();
         for c in 0..cells {
-            let n = (gas.off[c + 1] - gas.off[c]) as f64;
+            let n = gcount0[c] as f64;
             self.n_avg[c] += eps * (n - self.n_avg[c]);
         }
         let (chi, chi0) = self.contact_values();
-        let count = |c: usize| gas.off[c + 1] - gas.off[c];
+        let count = |c: usize| gcount0[c];
         // majorants of N and chi over the cells within reach
         let reach = |sig: f64| (sig / dy).ceil() as isize;
         let window_max = |c: usize, r: isize, f: &dyn Fn(usize) -> f64| {
@@ -1368,8 +1357,26 @@ impl<const D: usize> EnskogSlab<D> {
         // kicks and collisions, and after them), the trapezoidal rule for the
         // time average over the flight (a one-ended sample biases fluxes by O(dt)).
         if sampling && sample_now {
-            self.add_moments(gas, imp);
+            add_moments(&mut self.sampler, gas, imp);
         }
+        // The storage as slots (cell `c`: `base[c]..base[c] + count[c]`,
+        // interior particles first, `n_in[c]` of them), velocities loaded into
+        // `f64` and stored rounded once per collision.
+        let (gy, mut gv, gbase, gcount, g_in) = {
+            let Set { p, n_in, .. } = gas;
+            let s = p.slots_mut();
+            let y: &[Real] = s.y;
+            (y, Columns { v: s.v }, s.base, s.count, &n_in[..])
+        };
+        let mut isets: Vec<_> = imp
+            .iter_mut()
+            .map(|set| {
+                let Set { p, n_in, .. } = set;
+                let s = p.slots_mut();
+                let y: &[Real] = s.y;
+                (y, Columns { v: s.v }, s.base, s.count, &n_in[..])
+            })
+            .collect();
         // One random stream per cell, `(seed, step, cell, 1)`, used first by the
         // cell's Case I kicks, then by its collisions.
         let mut rngs: Vec<Rng> = (0..cells)
@@ -1385,7 +1392,7 @@ impl<const D: usize> EnskogSlab<D> {
         if case_i {
             for c in 0..cells {
                 let rng = &mut rngs[c];
-                let (g0, g1) = (gas.off[c], gas.off[c + 1]);
+                let (g0, g1) = (gbase[c], gbase[c] + gcount[c] as usize);
                 let en = self.ema_n[c];
                 let xi2 = if en > 0.0 {
                     2.0 * self.ema_diss[c] / (D as f64 * en * dt)
@@ -1393,11 +1400,17 @@ impl<const D: usize> EnskogSlab<D> {
                     0.0
                 };
                 let x = xi2.max(0.0) * dt;
-                rates[c * rs + 2] += kick_gas(&mut gas.v[g0..g1], x, rng);
-                for (k, p) in imp.iter_mut().enumerate() {
-                    let (a, b) = (p.off[c], p.off[c + 1]);
+                let mut cv = Columns {
+                    v: gv.v.each_mut().map(|col| &mut col[g0..g1]),
+                };
+                rates[c * rs + 2] += kick_gas_set(&mut cv, x, rng);
+                for (k, (_, iv, ib, ic, _)) in isets.iter_mut().enumerate() {
+                    let (a, b) = (ib[c], ib[c] + ic[c] as usize);
+                    let mut cv = Columns {
+                        v: iv.v.each_mut().map(|col| &mut col[a..b]),
+                    };
                     rates[c * rs + 5 + 3 * k] +=
-                        kick_test(&mut p.v[a..b], x, species_mass(&self.species, k), rng);
+                        kick_test_set(&mut cv, x, species_mass(&self.species, k), rng);
                 }
             }
         }
@@ -1415,17 +1428,17 @@ impl<const D: usize> EnskogSlab<D> {
         let sweep = |ci: usize| if upwards { ci } else { cells - 1 - ci };
         let mut touched = 0.0;
         for ci in 0..ahead {
-            touched += touch_cell(gas, sweep(ci));
+            touched += touch_cell(gy, &gv, gbase, gcount, sweep(ci));
         }
         for ci in 0..cells {
             let c = sweep(ci);
             if ci + ahead < cells {
-                touched += touch_cell(gas, sweep(ci + ahead));
+                touched += touch_cell(gy, &gv, gbase, gcount, sweep(ci + ahead));
             }
             let rng = &mut rngs[c];
-            let (g0, g1) = (gas.off[c], gas.off[c + 1]);
+            let (g0, g1) = (gbase[c], gbase[c] + gcount[c] as usize);
             let n_c = g1 - g0;
-            let (gm, gsplit) = (self.gmax[c], gas.split[c]);
+            let (gm, gsplit) = (self.gmax[c], g0 + g_in[c] as usize);
             let (n_a, n_b) = (gsplit - g0, g1 - gsplit);
             // candidate rates: [gas interior, gas other, (species k interior, other)...]
             let mut kinds = vec![0.0; 2 + 2 * ns];
@@ -1440,8 +1453,8 @@ impl<const D: usize> EnskogSlab<D> {
                 };
             }
             for k in 0..ns {
-                let p = &imp[k];
-                let (a0, a1, asp) = (p.off[c], p.off[c + 1], p.split[c]);
+                let (_, _, ib, ic, i_in) = &isets[k];
+                let (a0, a1, asp) = (ib[c], ib[c] + ic[c] as usize, ib[c] + i_in[c] as usize);
                 let g0k = self.gmax0[c * ns + k];
                 kinds[2 + 2 * k] =
                     (asp - a0) as f64 * beta0[k] * w_dy * n_c as f64 * chi0[c * ns + k] * g0k;
@@ -1492,13 +1505,14 @@ impl<const D: usize> EnskogSlab<D> {
                             // interior: the partner is in c whatever s; draw j,
                             // accept with |g|/g_max, then s with density ~ |s.g|
                             let i = g0 + (((r >> 32) * n_a as u64) >> 32) as usize;
-                            let Some((j, _)) = gas_partner(&gas.off, c, c, i, r) else {
+                            let Some((j, _)) = gas_partner(gbase, gcount, c, c, i, r) else {
                                 continue;
                             };
+                            let (vi, vj) = (gv.at(i), gv.at(j));
                             let mut g = [0.0; D];
                             let mut g2 = 0.0;
                             for k in 0..D {
-                                g[k] = gas.v[i][k] - gas.v[j][k];
+                                g[k] = vi[k] - vj[k];
                                 g2 += g[k] * g[k];
                             }
                             let lim = unit(rng.next_u64()) * gm;
@@ -1521,15 +1535,15 @@ impl<const D: usize> EnskogSlab<D> {
                         } else if binned {
                             let i = gsplit + (((r >> 32) * n_b as u64) >> 32) as usize;
                             let (bin, u) = bins_gas.sample(c, rng.next_u64());
-                            let yi = gas.y[i];
+                            let yi = gy[i] as f64;
                             let Some(cj) = self.cell_at(yi - u) else {
                                 self.totals.beyond_wall += 1;
                                 continue;
                             };
-                            let Some((j, nj)) = gas_partner(&gas.off, c, cj, i, r) else {
+                            let Some((j, nj)) = gas_partner(gbase, gcount, c, cj, i, r) else {
                                 continue;
                             };
-                            let (vi, vj) = (gas.v[i], gas.v[j]);
+                            let (vi, vj) = (gv.at(i), gv.at(j));
                             let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
                             let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
                             if g2 > gm * gm {
@@ -1557,17 +1571,18 @@ impl<const D: usize> EnskogSlab<D> {
                         } else {
                             let s: [f64; D] = uniform_direction(rng);
                             let i = gsplit + (((r >> 32) * n_b as u64) >> 32) as usize;
-                            let yi = gas.y[i];
+                            let yi = gy[i] as f64;
                             let Some(cj) = self.cell_at(yi - s[1]) else {
                                 self.totals.beyond_wall += 1;
                                 continue;
                             };
-                            let Some((j, nj)) = gas_partner(&gas.off, c, cj, i, r) else {
+                            let Some((j, nj)) = gas_partner(gbase, gcount, c, cj, i, r) else {
                                 continue;
                             };
+                            let (vi, vj) = (gv.at(i), gv.at(j));
                             let mut sg = 0.0;
                             for k in 0..D {
-                                sg += s[k] * (gas.v[i][k] - gas.v[j][k]);
+                                sg += s[k] * (vi[k] - vj[k]);
                             }
                             if sg >= 0.0 {
                                 continue;
@@ -1587,16 +1602,17 @@ impl<const D: usize> EnskogSlab<D> {
                             }
                             (i, j, s, s[1], true)
                         };
-                        let (vi, vj) = (gas.v[i], gas.v[j]);
-                        let (yi, yj) = (gas.y[i], gas.y[i] - sy);
+                        let (vi, vj) = (gv.at(i), gv.at(j));
+                        let yi = gy[i] as f64;
+                        let yj = yi - sy;
                         let (mut a, mut b) = (vi, vj);
                         dissipated += if is_unit {
                             collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &hv)
                         } else {
                             collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &hv, true)
                         };
-                        gas.v[i] = a;
-                        gas.v[j] = b;
+                        gv.put(i, &a);
+                        gv.put(j, &b);
                         self.totals.collisions += 1;
                         rates[c * rs] += 1.0;
                         if sampling {
@@ -1613,17 +1629,19 @@ impl<const D: usize> EnskogSlab<D> {
                         let k = (kind - 2) / 2;
                         let interior = (kind - 2).is_multiple_of(2);
                         self.totals.impurity_candidates += 1;
-                        let p = &mut imp[k];
-                        let (a0, a1, asp) = (p.off[c], p.off[c + 1], p.split[c]);
+                        let (iy, iv, ib, ic, i_in) = &mut isets[k];
+                        let (a0, a1, asp) =
+                            (ib[c], ib[c] + ic[c] as usize, ib[c] + i_in[c] as usize);
                         let gmk = self.gmax0[c * ns + k];
                         let r = rng.next_u64();
                         let (i, j, hv, is_unit) = if interior {
                             let i = a0 + (((r >> 32) * (asp - a0) as u64) >> 32) as usize;
                             let j = g0 + (((r & 0xFFFF_FFFF) * n_c as u64) >> 32) as usize;
+                            let (vi, vj) = (iv.at(i), gv.at(j));
                             let mut g = [0.0; D];
                             let mut g2 = 0.0;
                             for kk in 0..D {
-                                g[kk] = p.v[i][kk] - gas.v[j][kk];
+                                g[kk] = vi[kk] - vj[kk];
                                 g2 += g[kk] * g[kk];
                             }
                             let lim = unit(rng.next_u64()) * gmk;
@@ -1645,7 +1663,7 @@ impl<const D: usize> EnskogSlab<D> {
                             let i = asp + (((r >> 32) * (a1 - asp) as u64) >> 32) as usize;
                             let bk = &bins_imp[k];
                             let (bin, u) = bk.sample(c, rng.next_u64());
-                            let yi = p.y[i];
+                            let yi = iy[i] as f64;
                             let Some(cj) = self.cell_at(yi - u) else {
                                 continue;
                             };
@@ -1653,8 +1671,8 @@ impl<const D: usize> EnskogSlab<D> {
                             if nj == 0 {
                                 continue;
                             }
-                            let j = gas.off[cj] + (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
-                            let (vi, vj) = (p.v[i], gas.v[j]);
+                            let j = gbase[cj] + (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+                            let (vi, vj) = (iv.at(i), gv.at(j));
                             let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
                             let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
                             if g2 > gmk * gmk {
@@ -1679,7 +1697,7 @@ impl<const D: usize> EnskogSlab<D> {
                         } else {
                             let s: [f64; D] = uniform_direction(rng);
                             let i = asp + (((r >> 32) * (a1 - asp) as u64) >> 32) as usize;
-                            let yi = p.y[i];
+                            let yi = iy[i] as f64;
                             let sk = self.sigma0[k];
                             let Some(cj) = self.cell_at(yi - sk * s[1]) else {
                                 continue;
@@ -1688,10 +1706,11 @@ impl<const D: usize> EnskogSlab<D> {
                             if nj == 0 {
                                 continue;
                             }
-                            let j = gas.off[cj] + (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+                            let j = gbase[cj] + (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+                            let (vi, vj) = (iv.at(i), gv.at(j));
                             let mut sg = 0.0;
                             for kk in 0..D {
-                                sg += s[kk] * (p.v[i][kk] - gas.v[j][kk]);
+                                sg += s[kk] * (vi[kk] - vj[kk]);
                             }
                             if sg >= 0.0 {
                                 continue;
@@ -1710,15 +1729,15 @@ impl<const D: usize> EnskogSlab<D> {
                             }
                             (i, j, s, true)
                         };
-                        let mut a = p.v[i];
+                        let mut a = iv.at(i);
+                        let mut b = gv.at(j);
                         let sp = &self.species[k];
                         rates[c * rs + 4 + 3 * k] += if is_unit {
-                            collide_test_particle(&mut a, &gas.v[j], sp.mass, 1.0, sp.alpha0, &hv)
+                            collide_test_particle(&mut a, &b, sp.mass, 1.0, sp.alpha0, &hv)
                         } else {
-                            let mut b = gas.v[j];
                             collide_pair_h(&mut a, &mut b, sp.mass, 1.0, sp.alpha0, &hv, false)
                         };
-                        p.v[i] = a;
+                        iv.put(i, &a);
                         self.totals.impurity_collisions += 1;
                         rates[c * rs + 3 + 3 * k] += 1.0;
                     }
@@ -1749,33 +1768,13 @@ impl<const D: usize> EnskogSlab<D> {
                 coll[c * 4 + 3] += chi[c];
             }
             if sample_now {
-                self.add_moments(gas, imp);
+                add_moments(&mut self.sampler, gas, imp);
             }
         }
         std::hint::black_box(touched);
         self.coll = coll;
         self.bins_gas = bins_gas;
         self.bins_imp = bins_imp;
-    }
-
-    fn add_moments(&mut self, gas: &Set<D>, imp: &[Set<D>]) {
-        let ns = self.species.len();
-        let gs = gas_stride(D);
-        let is = imp_stride(D);
-        self.sampler.samples += 1;
-        for c in 0..self.dv.cells {
-            add_gas_moments(
-                &gas.v[gas.off[c]..gas.off[c + 1]],
-                &mut self.sampler.gas[c * gs..(c + 1) * gs],
-            );
-            for (k, p) in imp.iter().enumerate() {
-                let o = (c * ns + k) * is;
-                add_imp_moments(
-                    &p.v[p.off[c]..p.off[c + 1]],
-                    &mut self.sampler.imp[o..o + is],
-                );
-            }
-        }
     }
 
     /// Start sampling (resets the block accumulators).
@@ -1887,17 +1886,64 @@ fn species_mass(sp: &[SpeciesKernel], k: usize) -> f64 {
     sp[k].mass
 }
 
-/// Read the positions and velocities of the gas in cell `c` sequentially
-/// (brings them into the cache ahead of the random partner accesses); the
+/// Read the positions and velocities of the gas in cell `c` sequentially, one
+/// value per cache line (brings them into the cache ahead of the random
+/// partner accesses); the
 /// returned sum only keeps the reads from being optimised away.
 #[inline]
-fn touch_cell<const D: usize>(gas: &Set<D>, c: usize) -> f64 {
-    let (a, b) = (gas.off[c], gas.off[c + 1]);
-    let mut t = 0.0;
-    for (y, v) in gas.y[a..b].iter().zip(&gas.v[a..b]) {
-        t += y + v[0];
+fn touch_cell<const D: usize>(
+    y: &[Real],
+    v: &Columns<'_, D>,
+    base: &[usize],
+    count: &[u32],
+    c: usize,
+) -> f64 {
+    let (a, b) = (base[c], base[c] + count[c] as usize);
+    // one value per cache line (the hardware prefetcher streams the rest)
+    let line = 64 / size_of::<Real>();
+    let mut t = 0.0f32;
+    for x in y[a..b].iter().step_by(line) {
+        t += x;
     }
-    t
+    for col in &v.v {
+        for x in col[a..b].iter().step_by(line) {
+            t += x;
+        }
+    }
+    t as f64
+}
+
+/// Add the moments of every cell (gas and impurities) to the sampler.
+fn add_moments<const D: usize>(sampler: &mut Sums, gas: &mut Set<D>, imp: &mut [Set<D>]) {
+    let ns = imp.len();
+    let gs = gas_stride(D);
+    let is = imp_stride(D);
+    sampler.samples += 1;
+    let cells = gas.n_in.len();
+    let g = gas.p.slots_mut();
+    let mut gv = Columns { v: g.v };
+    let mut iv: Vec<_> = imp
+        .iter_mut()
+        .map(|p| {
+            let s = p.p.slots_mut();
+            (Columns { v: s.v }, s.base, s.count)
+        })
+        .collect();
+    for c in 0..cells {
+        let (a, b) = (g.base[c], g.base[c] + g.count[c] as usize);
+        let cv = Columns {
+            v: gv.v.each_mut().map(|col| &mut col[a..b]),
+        };
+        add_gas_moments(&cv, &mut sampler.gas[c * gs..(c + 1) * gs]);
+        for (k, (v, base, count)) in iv.iter_mut().enumerate() {
+            let (a, b) = (base[c], base[c] + count[c] as usize);
+            let cv = Columns {
+                v: v.v.each_mut().map(|col| &mut col[a..b]),
+            };
+            let o = (c * ns + k) * is;
+            add_imp_moments(&cv, &mut sampler.imp[o..o + is]);
+        }
+    }
 }
 
 /// Add `sign(y_i - y_j) x L_cell` to every cell overlapped by the segment

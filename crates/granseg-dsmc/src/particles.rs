@@ -634,6 +634,101 @@ impl<const D: usize> Particles<D> {
     }
 }
 
+/// The storage of a particle set as a caller sees it that reads and writes
+/// the particles of any cell (the sequential Enskog collision stage):
+/// cell `c`'s particles are at slots `base[c]..base[c] + count[c]` of the
+/// position column `y` and of each velocity column `v[k]`.
+pub(crate) struct Slots<'a, const D: usize> {
+    pub y: &'a mut [Real],
+    pub v: [&'a mut [Real]; D],
+    pub base: &'a [usize],
+    pub count: &'a [u32],
+}
+
+/// Read-only [`Slots`]: `(y, v, base, count)`.
+pub(crate) type SlotsRef<'a, const D: usize> =
+    (&'a [Real], [&'a [Real]; D], &'a [usize], &'a [u32]);
+
+/// An empty set (no cells), a placeholder while a set is borrowed out of its owner.
+impl<const D: usize> Default for Particles<D> {
+    fn default() -> Self {
+        Particles {
+            y: Vec::new(),
+            v: std::array::from_fn(|_| Vec::new()),
+            base: vec![0],
+            count: Vec::new(),
+            holes: Vec::new(),
+            hole_rng: Vec::new(),
+            out: Vec::new(),
+            arrivals: Vec::new(),
+            scratch: Vec::new(),
+            out_next: Vec::new(),
+            arrivals_next: Vec::new(),
+            mass: 1.0,
+            n: 0,
+        }
+    }
+}
+
+/// Access for the sequential Enskog engine (`enskog.rs`), which keeps its
+/// particles in this storage but collides across cells.
+impl<const D: usize> Particles<D> {
+    /// The slots, cell regions and counts ([`Slots`]); only meaningful when
+    /// no arrivals are pending (after [`Self::fill`] or [`Self::flight_serial`]).
+    pub fn slots_mut(&mut self) -> Slots<'_, D> {
+        let mut it = self.v.iter_mut();
+        Slots {
+            y: &mut self.y,
+            v: std::array::from_fn(|_| &mut it.next().expect("D columns")[..]),
+            base: &self.base,
+            count: &self.count,
+        }
+    }
+
+    /// Read-only [`Self::slots_mut`]: `(y, v, base, count)`.
+    pub fn slots(&self) -> SlotsRef<'_, D> {
+        (
+            &self.y,
+            std::array::from_fn(|k| &self.v[k][..]),
+            &self.base,
+            &self.count,
+        )
+    }
+
+    /// The free flight of [`Self::prestream`] (block by block, the same
+    /// streams `(seed, step, block, 1000 + set)`) followed by [`Self::fill`],
+    /// on the calling thread (no rayon): afterwards every particle is in the
+    /// region of its cell and no arrivals are pending. Returns the wall hits.
+    #[allow(clippy::too_many_arguments)]
+    pub fn flight_serial(
+        &mut self,
+        grid: &Grid,
+        dt: f64,
+        walls: &[Wall; 2],
+        seed: u64,
+        step: u64,
+        set: u64,
+    ) -> u64 {
+        let mass = self.mass;
+        let mut hits = 0;
+        for (b, mut w) in self.blocks_mut(grid).into_iter().enumerate() {
+            hits += w.flight(grid, dt, walls, mass, (seed, step, b as u64, 1000 + set));
+        }
+        self.swap_lists();
+        self.prepare();
+        for mut w in self.blocks_mut(grid) {
+            w.fill();
+        }
+        for a in self.arrivals.iter_mut() {
+            a.fill(0);
+        }
+        for l in self.out.iter_mut().flatten() {
+            l.clear();
+        }
+        hits
+    }
+}
+
 /// Cell regions: `capacity(n[c])` slots per cell, at least `need[c]`.
 fn layout(n: &[u32], need: &[u32]) -> Vec<usize> {
     let mut base = Vec::with_capacity(n.len() + 1);
