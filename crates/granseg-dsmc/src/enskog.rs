@@ -460,9 +460,12 @@ struct PartnerBins {
     major: Vec<f64>,
     /// `cells x bins`: `chi^ M'` of the bin (the cheap pre-test).
     chim: Vec<f64>,
-    /// `cells x bins`: alias table (probability of keeping the column, alias).
+    /// `cells x bins`: alias table (probability of keeping the column, alias),
+    /// and `1/p`, `1/(1 - p)` (0 where infinite) for the position in the bin.
     prob: Vec<f64>,
     alias: Vec<u32>,
+    inv_keep: Vec<f64>,
+    inv_alias: Vec<f64>,
     /// Per cell: `sum_bins (width/sigma) N^ chi^ M'`.
     total: Vec<f64>,
 }
@@ -498,6 +501,8 @@ impl PartnerBins {
         self.chim.resize(cells * nb, 0.0);
         self.prob.resize(cells * nb, 0.0);
         self.alias.resize(cells * nb, 0);
+        self.inv_keep.resize(cells * nb, 0.0);
+        self.inv_alias.resize(cells * nb, 0.0);
         self.total.resize(cells, 0.0);
         let wrap = |c: i64| -> Option<usize> {
             if periodic {
@@ -574,20 +579,32 @@ impl PartnerBins {
                 alias[b] = b as u32;
             }
         }
+        for ((p, ik), ia) in self
+            .prob
+            .iter()
+            .zip(self.inv_keep.iter_mut())
+            .zip(self.inv_alias.iter_mut())
+        {
+            *ik = if *p > 0.0 { 1.0 / p } else { 0.0 };
+            *ia = if *p < 1.0 { 1.0 / (1.0 - p) } else { 0.0 };
+        }
     }
 
-    /// Draw a bin of cell `c` and `u` uniform in it from 64 random bits.
+    /// Draw a bin of cell `c` and `u` uniform in it from 64 random bits: the
+    /// column `q` from the high 32 (multiply-shift), the uniform `f` of the
+    /// alias decision from the low 32; given the decision, `f/p` or
+    /// `(f - p)/(1 - p)` is uniform and places `u` in the bin.
     #[inline(always)]
     fn sample(&self, c: usize, r: u64) -> (usize, f64) {
         let nb = self.lo.len();
-        let x = unit(r) * nb as f64;
-        let q = (x as usize).min(nb - 1);
-        let f = x - q as f64;
-        let p = self.prob[c * nb + q];
+        let q = (((r >> 32) * nb as u64) >> 32) as usize;
+        let f = half_unit(r);
+        let e = c * nb + q;
+        let p = self.prob[e];
         let (b, frac) = if f < p {
-            (q, f / p)
+            (q, f * self.inv_keep[e])
         } else {
-            (self.alias[c * nb + q] as usize, (f - p) / (1.0 - p))
+            (self.alias[e] as usize, (f - p) * self.inv_alias[e])
         };
         (b, self.lo[b] + frac.min(1.0) * self.width[b])
     }
@@ -1476,6 +1493,20 @@ impl<const D: usize> EnskogSlab<D> {
                 };
             }
             let total: f64 = kinds.iter().sum();
+            // particles each kind draws from, and the factor that maps the
+            // kind's share of the kind uniform to a particle (below)
+            let mut kind_n = vec![n_a, n_b];
+            for (_, _, _, ic, i_in) in &isets {
+                let n_in = i_in[c] as usize;
+                kind_n.extend([n_in, ic[c] as usize - n_in]);
+            }
+            let kind_scale: Vec<f64> = kinds
+                .iter()
+                .zip(&kind_n)
+                .map(|(&r, &n)| if r > 0.0 { n as f64 / r } else { 0.0 })
+                .collect();
+            // the kind of a kind uniform rounded up to `total` (a kind with candidates)
+            let last_kind = kinds.iter().rposition(|&r| r > 0.0).unwrap_or(0);
             let mut dissipated = 0.0;
             if total > 0.0 && total.is_finite() {
                 let mean = total * dt;
@@ -1488,7 +1519,7 @@ impl<const D: usize> EnskogSlab<D> {
                 };
                 for _ in 0..ncand {
                     let mut u = unit(rng.next_u64()) * total;
-                    let mut kind = kinds.len() - 1;
+                    let mut kind = last_kind;
                     for (q, r) in kinds.iter().enumerate() {
                         if u < *r {
                             kind = q;
@@ -1496,6 +1527,11 @@ impl<const D: usize> EnskogSlab<D> {
                         }
                         u -= r;
                     }
+                    // given the kind, u is uniform in [0, kinds[kind]): it also
+                    // draws the first particle, uniformly among the kind's
+                    // kind_n (one random word less per candidate)
+                    let li = ((u * kind_scale[kind]) as i64 as usize)
+                        .min(kind_n[kind].saturating_sub(1));
                     if kind < 2 {
                         self.totals.candidates += 1;
                         let r = rng.next_u64();
@@ -1504,7 +1540,7 @@ impl<const D: usize> EnskogSlab<D> {
                         let (i, j, hv, sy, is_unit) = if kind == 0 {
                             // interior: the partner is in c whatever s; draw j,
                             // accept with |g|/g_max, then s with density ~ |s.g|
-                            let i = g0 + (((r >> 32) * n_a as u64) >> 32) as usize;
+                            let i = g0 + li;
                             let Some((j, _)) = gas_partner(gbase, gcount, c, c, i, r) else {
                                 continue;
                             };
@@ -1515,7 +1551,7 @@ impl<const D: usize> EnskogSlab<D> {
                                 g[k] = vi[k] - vj[k];
                                 g2 += g[k] * g[k];
                             }
-                            let lim = unit(rng.next_u64()) * gm;
+                            let lim = half_unit(r >> 32) * gm;
                             if g2 > gm * gm {
                                 self.totals.violations += 1;
                                 viol_g[c] = viol_g[c].max(g2.sqrt());
@@ -1533,7 +1569,7 @@ impl<const D: usize> EnskogSlab<D> {
                                 (i, j, s, s[1], true)
                             }
                         } else if binned {
-                            let i = gsplit + (((r >> 32) * n_b as u64) >> 32) as usize;
+                            let i = gsplit + li;
                             let (bin, u) = bins_gas.sample(c, rng.next_u64());
                             let yi = gy[i] as f64;
                             let Some(cj) = self.cell_at(yi - u) else {
@@ -1553,7 +1589,7 @@ impl<const D: usize> EnskogSlab<D> {
                             // pre-test without square roots or the midpoint cell:
                             // chi(mid) H <= chi^ M' |g|
                             let cb = c * bins_gas.lo.len() + bin;
-                            let x = unit(rng.next_u64()) * bins_gas.major[cb] * gm;
+                            let x = half_unit(r >> 32) * bins_gas.major[cb] * gm;
                             let pre = nj as f64 * bins_gas.chim[cb];
                             if x * x >= pre * pre * g2 {
                                 continue;
@@ -1570,7 +1606,7 @@ impl<const D: usize> EnskogSlab<D> {
                             (i, j, hv, u, false)
                         } else {
                             let s: [f64; D] = uniform_direction(rng);
-                            let i = gsplit + (((r >> 32) * n_b as u64) >> 32) as usize;
+                            let i = gsplit + li;
                             let yi = gy[i] as f64;
                             let Some(cj) = self.cell_at(yi - s[1]) else {
                                 self.totals.beyond_wall += 1;
@@ -1590,7 +1626,7 @@ impl<const D: usize> EnskogSlab<D> {
                             let cm = self.cell_at(yi - 0.5 * s[1]).unwrap_or(c);
                             let num = chi[cm] * nj as f64;
                             let den = chimax[c] * nmax[c];
-                            let lim = unit(rng.next_u64()) * den * gm;
+                            let lim = half_unit(r >> 32) * den * gm;
                             if -sg > gm {
                                 self.totals.violations += 1;
                                 viol_g[c] = viol_g[c].max(-sg);
@@ -1629,13 +1665,12 @@ impl<const D: usize> EnskogSlab<D> {
                         let k = (kind - 2) / 2;
                         let interior = (kind - 2).is_multiple_of(2);
                         self.totals.impurity_candidates += 1;
-                        let (iy, iv, ib, ic, i_in) = &mut isets[k];
-                        let (a0, a1, asp) =
-                            (ib[c], ib[c] + ic[c] as usize, ib[c] + i_in[c] as usize);
+                        let (iy, iv, ib, _, i_in) = &mut isets[k];
+                        let (a0, asp) = (ib[c], ib[c] + i_in[c] as usize);
                         let gmk = self.gmax0[c * ns + k];
                         let r = rng.next_u64();
                         let (i, j, hv, is_unit) = if interior {
-                            let i = a0 + (((r >> 32) * (asp - a0) as u64) >> 32) as usize;
+                            let i = a0 + li;
                             let j = g0 + (((r & 0xFFFF_FFFF) * n_c as u64) >> 32) as usize;
                             let (vi, vj) = (iv.at(i), gv.at(j));
                             let mut g = [0.0; D];
@@ -1644,7 +1679,7 @@ impl<const D: usize> EnskogSlab<D> {
                                 g[kk] = vi[kk] - vj[kk];
                                 g2 += g[kk] * g[kk];
                             }
-                            let lim = unit(rng.next_u64()) * gmk;
+                            let lim = half_unit(r >> 32) * gmk;
                             if g2 > gmk * gmk {
                                 viol_0[c * ns + k] = viol_0[c * ns + k].max(g2.sqrt());
                             } else if lim * lim >= g2 {
@@ -1660,7 +1695,7 @@ impl<const D: usize> EnskogSlab<D> {
                                 (i, j, s, true)
                             }
                         } else if binned {
-                            let i = asp + (((r >> 32) * (a1 - asp) as u64) >> 32) as usize;
+                            let i = asp + li;
                             let bk = &bins_imp[k];
                             let (bin, u) = bk.sample(c, rng.next_u64());
                             let yi = iy[i] as f64;
@@ -1679,7 +1714,7 @@ impl<const D: usize> EnskogSlab<D> {
                                 viol_0[c * ns + k] = viol_0[c * ns + k].max(g2.sqrt());
                             }
                             let cb = c * bk.lo.len() + bin;
-                            let x = unit(rng.next_u64()) * bk.major[cb] * gmk;
+                            let x = half_unit(r >> 32) * bk.major[cb] * gmk;
                             let pre = nj as f64 * bk.chim[cb];
                             if x * x >= pre * pre * g2 {
                                 continue;
@@ -1696,7 +1731,7 @@ impl<const D: usize> EnskogSlab<D> {
                             (i, j, hv, false)
                         } else {
                             let s: [f64; D] = uniform_direction(rng);
-                            let i = asp + (((r >> 32) * (a1 - asp) as u64) >> 32) as usize;
+                            let i = asp + li;
                             let yi = iy[i] as f64;
                             let sk = self.sigma0[k];
                             let Some(cj) = self.cell_at(yi - sk * s[1]) else {
@@ -1718,7 +1753,7 @@ impl<const D: usize> EnskogSlab<D> {
                             let cm = self.cell_at(yi - 0.5 * sk * s[1]).unwrap_or(c);
                             let num = chi0[cm * ns + k] * nj as f64;
                             let den = chimax0[c * ns + k] * nmax0[c * ns + k];
-                            let lim = unit(rng.next_u64()) * den * gmk;
+                            let lim = half_unit(r >> 32) * den * gmk;
                             if -sg > gmk {
                                 viol_0[c * ns + k] = viol_0[c * ns + k].max(-sg);
                                 if lim >= num * gmk {
