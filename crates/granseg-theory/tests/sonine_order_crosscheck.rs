@@ -243,3 +243,42 @@ fn cubature_is_exact_more_nodes_change_nothing() {
         }
     }
 }
+
+#[test]
+fn marginal_curve_at_orders_one_and_two_equals_the_closed_form_levels() {
+    // Same root finder, two independent Lambda models: the cubature solver at N = 1, 2 and
+    // the closed forms FirstStandard, Second (chi_I with cumulants in both).
+    let chi = |m: &Mechanics| temperature_ratio_white_noise(m, CumulantCorrection::FirstSonine);
+    let omegas = [0.5, 1.0, 2.0];
+    for (order, level) in [
+        (1, SonineApproximation::FirstStandard),
+        (2, SonineApproximation::Second),
+    ] {
+        for d in [Dimension::Three, Dimension::Two] {
+            let a = so::marginal_curve(d, 0.8, 0.8, &omegas, order, &chi).unwrap();
+            let b = granseg_theory::diffusion::marginal_curve(
+                d,
+                0.8,
+                0.8,
+                &omegas,
+                TracerOptions::new(level),
+                &chi,
+            )
+            .unwrap();
+            for (p, q) in a.iter().zip(&b) {
+                assert_eq!(
+                    p.mu.len(),
+                    q.mu.len(),
+                    "N = {order}, {d:?}, omega {}",
+                    p.omega
+                );
+                for (x, y) in p.mu.iter().zip(&q.mu) {
+                    assert!(rel(*x, *y) < 1e-8, "N = {order}, {d:?}: {x} vs {y}");
+                }
+            }
+        }
+    }
+    // an order outside [1, 10] is an error naming the range, not a panic
+    let e = so::marginal_curve(Dimension::Three, 0.8, 0.8, &omegas, 11, &chi).unwrap_err();
+    assert!(e.to_string().contains("[1, 10]"), "{e}");
+}

@@ -478,3 +478,74 @@ fn dense_gas_case_i() {
         &["--chi", "--phi"],
     );
 }
+
+#[test]
+fn arbitrary_sonine_order_reproduces_the_closed_form_levels() {
+    // --order N: the Galerkin solver with collision elements by Gauss cubature; N = 1 and 2
+    // must give the closed-form first and second Sonine levels (independent implementations).
+    let common = [
+        "--format",
+        "json",
+        "--mu",
+        "0.125,0.5,2,8",
+        "--omega",
+        "1,2",
+    ];
+    let by_order = json(&granseg(
+        &[
+            &["theory", "lambda-factor", "--order", "1,2,4"],
+            &common[..],
+        ]
+        .concat(),
+    ));
+    let by_level = json(&granseg(
+        &[&["theory", "lambda-factor", "--sonine", "all"], &common[..]].concat(),
+    ));
+    assert_eq!(by_order.len(), 8);
+    for (a, b) in by_order.iter().zip(&by_level) {
+        for (n, l) in [
+            ("Lambda_N1", "Lambda_first"),
+            ("Lambda_N2", "Lambda_second"),
+        ] {
+            let (x, y) = (a[n].as_f64().unwrap(), b[l].as_f64().unwrap());
+            assert!(
+                (x - y).abs() < 1e-9 * (1.0 + y.abs()),
+                "{n}: {x} vs {l}: {y}"
+            );
+        }
+        assert!(a["Lambda_N4"].as_f64().unwrap().is_finite());
+    }
+    // the marginal curve at N = 2 is the second-Sonine curve
+    let m = |s: &[&str]| {
+        json(&granseg(
+            &[
+                &["theory", "marginal", "--alpha", "0.8", "--omega", "0.5,2"],
+                s,
+                &["--format", "json"],
+            ]
+            .concat(),
+        ))
+    };
+    let (a, b) = (m(&["--order", "2"]), m(&["--sonine", "second"]));
+    assert_eq!(a.len(), b.len());
+    for (p, q) in a.iter().zip(&b) {
+        let (x, y) = (p["mu"].as_f64().unwrap(), q["mu"].as_f64().unwrap());
+        assert!((x - y).abs() < 1e-8 * y, "marginal mu {x} vs {y}");
+    }
+    assert_input_error(
+        &["theory", "lambda-factor", "--order", "11"],
+        &["--order", "1 to 10"],
+    );
+    assert_input_error(
+        &["theory", "lambda-factor", "--order", "2.5"],
+        &["--order", "integers"],
+    );
+    assert_input_error(
+        &["theory", "marginal", "--order", "3", "--phi", "0.1"],
+        &["--order", "dilute"],
+    );
+    assert_input_error(
+        &["theory", "diffusion", "--order", "3", "--sonine", "first"],
+        &["--sonine"],
+    );
+}

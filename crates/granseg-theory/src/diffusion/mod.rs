@@ -520,21 +520,39 @@ pub fn marginal_curve(
 ) -> Result<Vec<MarginalPoint>> {
     check_restitution("alpha", alpha)?;
     check_restitution("alpha0", alpha0)?;
+    let gas = gas_heat_flux(d, alpha, options)?;
+    marginal_roots(d, alpha, alpha0, omegas, &|m: &Mechanics| {
+        let c = chi(m)?;
+        Ok(tracer_diffusion_with_gas(&gas, &m.impurity, c)?.thermal_diffusion_factor())
+    })
+}
+
+/// The roots `mu` of `lambda(mechanics(mu, omega)) = 0` for each `omega`: the scan and
+/// refinement of [`marginal_curve`] (geometric scan of `[MU_MIN, MU_MAX]` on
+/// [`MU_SCAN_INTERVALS`] sub-intervals, Brent to a relative `1e-12`), for any `Lambda` model
+/// (e.g. [`sonine_order::marginal_curve`] at an arbitrary Sonine order). Errors of `lambda`
+/// are propagated.
+pub fn marginal_roots(
+    d: Dimension,
+    alpha: f64,
+    alpha0: f64,
+    omegas: &[f64],
+    lambda: &dyn Fn(&Mechanics) -> Result<f64>,
+) -> Result<Vec<MarginalPoint>> {
+    check_restitution("alpha", alpha)?;
+    check_restitution("alpha0", alpha0)?;
     if omegas.is_empty() {
         return Err(CoreError::out_of_range("omega list", "[]", "a non-empty list").into());
     }
-    let gas = gas_heat_flux(d, alpha, options)?;
     let mut out = Vec::with_capacity(omegas.len());
     for &omega in omegas {
         let lam = |mu: f64| -> Result<f64> {
             let imp = Impurity::new(mu, omega, alpha0)?;
-            let m = Mechanics {
+            lambda(&Mechanics {
                 d,
                 alpha,
                 impurity: imp,
-            };
-            let c = chi(&m)?;
-            Ok(tracer_diffusion_with_gas(&gas, &imp, c)?.thermal_diffusion_factor())
+            })
         };
         Impurity::new(1.0, omega, alpha0)?;
         let mut err: Option<TheoryError> = None;

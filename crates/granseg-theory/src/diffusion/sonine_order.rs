@@ -691,6 +691,26 @@ pub fn thermal_diffusion_factor_sequence(
         .collect())
 }
 
+/// Marginal curve `Lambda = 0` in the `(omega, mu)` plane at Sonine order `N`: the roots `mu`
+/// for each `omega` ([`super::marginal_roots`]: geometric scan of `[MU_MIN, MU_MAX]`, Brent)
+/// of [`thermal_diffusion_factor`] at the temperature ratio `chi(mechanics)` (e.g. `chi_I`,
+/// [`crate::impurity::temperature_ratio_white_noise`]). One evaluation costs the elements of
+/// order `N` (d = 3: ~12 ms at `N = 4`, ~0.1 s at `N = 6`, `sonine_arbitrary_order.md`), and a
+/// curve needs ~70 per `omega`. Errors as [`tracer_diffusion_sequence`] and those of `chi`.
+pub fn marginal_curve(
+    d: granseg_core::Dimension,
+    alpha: f64,
+    alpha0: f64,
+    omegas: &[f64],
+    order: usize,
+    chi: &dyn Fn(&Mechanics) -> Result<f64>,
+) -> Result<Vec<super::MarginalPoint>> {
+    check_order(order)?;
+    super::marginal_roots(d, alpha, alpha0, omegas, &|m: &Mechanics| {
+        thermal_diffusion_factor(m, chi(m)?, order)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

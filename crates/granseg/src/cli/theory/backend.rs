@@ -4,7 +4,7 @@
 
 use granseg_core::{Dimension, Mechanics};
 use granseg_theory::diffusion::enskog;
-use granseg_theory::diffusion::{self, SonineApproximation, TracerOptions};
+use granseg_theory::diffusion::{self, SonineApproximation, TracerOptions, sonine_order};
 use granseg_theory::gas::transport::CumulantCorrection;
 use granseg_theory::{impurity, shear};
 
@@ -20,7 +20,14 @@ pub enum Level {
     Modified,
     /// Second Sonine.
     Second,
+    /// Galerkin solution on the Sonine polynomials up to order `N` (elements by exact
+    /// cubature, [`sonine_order`]; `N = 1` is `First`, `N = 2` is `Second`); dilute only.
+    Order(usize),
 }
+
+/// Column suffixes of [`Level::Order`], `N = 1..=10`.
+const ORDER_NAMES: [&str; sonine_order::MAX_ORDER] =
+    ["N1", "N2", "N3", "N4", "N5", "N6", "N7", "N8", "N9", "N10"];
 
 impl Level {
     /// Column suffix.
@@ -29,6 +36,7 @@ impl Level {
             Level::First => "first",
             Level::Modified => "modified",
             Level::Second => "second",
+            Level::Order(n) => ORDER_NAMES.get(n.wrapping_sub(1)).copied().unwrap_or("N?"),
         }
     }
 }
@@ -126,18 +134,31 @@ pub fn chi(m: &Mechanics, source: ChiSource) -> R {
     }
 }
 
-fn options(level: Level) -> TracerOptions {
-    TracerOptions::new(match level {
+/// The closed-form level, or `Err(N)` for a Galerkin order.
+fn options(level: Level) -> Result<TracerOptions, usize> {
+    Ok(TracerOptions::new(match level {
         Level::First => SonineApproximation::FirstStandard,
         Level::Modified => SonineApproximation::FirstModified,
         Level::Second => SonineApproximation::Second,
-    })
+        Level::Order(n) => return Err(n),
+    }))
+}
+
+fn order_dilute_only(n: usize) -> String {
+    format!(
+        "Sonine order N = {n} (--order) is implemented for the dilute gas only (phi = 0); \
+         the Enskog theory has the levels first, modified and second (--sonine)"
+    )
 }
 
 /// The reduced tracer diffusion coefficients `(D0*, D_p*, D_T*)` at temperature ratio `chi`
-/// ([`diffusion::tracer_diffusion`]).
+/// ([`diffusion::tracer_diffusion`]; [`sonine_order::tracer_diffusion`] at an order `N`).
 pub fn diffusion(m: &Mechanics, chi: f64, level: Level) -> R<[f64; 3]> {
-    let t = diffusion::tracer_diffusion(m, chi, options(level)).map_err(s)?;
+    let t = match options(level) {
+        Ok(o) => diffusion::tracer_diffusion(m, chi, o),
+        Err(n) => sonine_order::tracer_diffusion(m, chi, CumulantCorrection::FirstSonine, n),
+    }
+    .map_err(s)?;
     Ok([t.d0, t.dp, t.dt])
 }
 
@@ -147,7 +168,7 @@ pub fn diffusion_dense(m: &Mechanics, phi: f64, level: Level) -> R<[f64; 4]> {
     let t = enskog::diffusion_coefficients(
         m,
         phi,
-        options(level).sonine,
+        options(level).map_err(order_dilute_only)?.sonine,
         CumulantCorrection::FirstSonine,
     )
     .map_err(s)?;
@@ -155,9 +176,14 @@ pub fn diffusion_dense(m: &Mechanics, phi: f64, level: Level) -> R<[f64; 4]> {
 }
 
 /// The thermal diffusion factor `Lambda` at temperature ratio `chi`
-/// ([`diffusion::thermal_diffusion_factor`]).
+/// ([`diffusion::thermal_diffusion_factor`]; [`sonine_order::thermal_diffusion_factor`] at an
+/// order `N`).
 pub fn thermal_diffusion_factor(m: &Mechanics, chi: f64, level: Level) -> R {
-    diffusion::thermal_diffusion_factor(m, chi, options(level)).map_err(s)
+    match options(level) {
+        Ok(o) => diffusion::thermal_diffusion_factor(m, chi, o),
+        Err(n) => sonine_order::thermal_diffusion_factor(m, chi, n),
+    }
+    .map_err(s)
 }
 
 /// The mass ratios `mu` on the marginal curve `Lambda = 0` for each `omega`, `mu` scanned in
@@ -178,6 +204,7 @@ pub fn marginal(
         if source != ChiSource::I {
             return Err(dilute_only(source.name()));
         }
+        let sonine = options(level).map_err(order_dilute_only)?.sonine;
         let search = enskog::MarginalSearch {
             mu_min: diffusion::MU_MIN,
             mu_max: diffusion::MU_MAX,
@@ -192,7 +219,7 @@ pub fn marginal(
                     alpha0,
                     omega,
                     phi,
-                    options(level).sonine,
+                    sonine,
                     CumulantCorrection::FirstSonine,
                     search,
                 )
@@ -210,8 +237,11 @@ pub fn marginal(
             ChiSource::Hcs => impurity::temperature_ratio_hcs(m),
         }
     };
-    let curve =
-        diffusion::marginal_curve(d, alpha, alpha0, omegas, options(level), &chi).map_err(s)?;
+    let curve = match options(level) {
+        Ok(o) => diffusion::marginal_curve(d, alpha, alpha0, omegas, o, &chi),
+        Err(n) => sonine_order::marginal_curve(d, alpha, alpha0, omegas, n, &chi),
+    }
+    .map_err(s)?;
     Ok(curve.into_iter().map(|p| (p.omega, p.mu)).collect())
 }
 

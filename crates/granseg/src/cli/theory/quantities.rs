@@ -270,13 +270,45 @@ impl std::fmt::Display for MechAt<'_> {
 }
 
 /// The Sonine levels of a `--sonine` flag.
-fn levels(s: SonineArg) -> Vec<Level> {
-    match s {
+/// `--order` with `--phi > 0` is an input error: the arbitrary-order solver is dilute only.
+fn no_order_with_phi(order: &Option<String>, phis: &[f64]) -> anyhow::Result<()> {
+    if let (Some(o), true) = (order, phis.iter().any(|&p| p > 0.0)) {
+        return Err(input_error(format!(
+            "invalid --order {o} with --phi > 0: the arbitrary-order Sonine solution is \
+             implemented for the dilute gas only (phi = 0); the Enskog theory has the levels \
+             first, modified and second (--sonine)"
+        )));
+    }
+    Ok(())
+}
+
+fn levels(s: SonineArg, order: &Option<String>) -> anyhow::Result<Vec<Level>> {
+    if let Some(spec) = order {
+        let max = granseg_theory::diffusion::sonine_order::MAX_ORDER;
+        let bad = || {
+            input_error(format!(
+                "invalid --order {spec}: must be a list of integers from 1 to {max} (Sonine \
+                 orders N, e.g. 4 or 1,2,4,6)"
+            ))
+        };
+        let mut out = Vec::new();
+        for item in spec.split(',') {
+            let n: usize = item.trim().parse().map_err(|_| bad())?;
+            if !(1..=max).contains(&n) {
+                return Err(bad());
+            }
+            if !out.contains(&Level::Order(n)) {
+                out.push(Level::Order(n));
+            }
+        }
+        return Ok(out);
+    }
+    Ok(match s {
         SonineArg::First => vec![Level::First],
         SonineArg::Modified => vec![Level::Modified],
         SonineArg::Second => vec![Level::Second],
         SonineArg::All => vec![Level::First, Level::Modified, Level::Second],
-    }
+    })
 }
 
 /// The temperature-ratio sources of a `--case` flag.
@@ -463,7 +495,7 @@ fn tracer_table(
     pick: &[usize],
 ) -> anyhow::Result<Table> {
     let given = chi_list(&a.chi).map_err(input_error)?;
-    let lv = levels(a.sonine);
+    let lv = levels(a.sonine, &a.order)?;
     let mut cols = vec!["phi".to_string(), "case".to_string(), "chi".to_string()];
     for l in &lv {
         for q in names {
@@ -475,6 +507,7 @@ fn tracer_table(
     let phis = phi_list(&a.phi, &dims_of(&points)).map_err(input_error)?;
     let n_chi = given.as_ref().map_or(3, Vec::len);
     check_product_size(&[points.len(), phis.len(), n_chi]).map_err(input_error)?;
+    no_order_with_phi(&a.order, &phis)?;
     if given.is_some() && phis.iter().any(|&p| p > 0.0) {
         return Err(input_error(
             "invalid --chi with --phi > 0: a given temperature ratio is supported for the \
@@ -546,8 +579,9 @@ pub fn marginal(a: &MarginalFlags) -> anyhow::Result<Table> {
         CaseArg::All => vec![ChiSource::I, ChiSource::II],
         c => sources(c),
     };
-    let lv = levels(a.sonine);
+    let lv = levels(a.sonine, &a.order)?;
     let phis = phi_list(&a.phi, &dims_of(&bases)).map_err(input_error)?;
+    no_order_with_phi(&a.order, &phis)?;
     check_product_size(&[bases.len(), phis.len(), omegas.len(), 3]).map_err(input_error)?;
     let cols = [
         "d", "alpha", "alpha0", "phi", "case", "sonine", "omega", "root", "mu",
