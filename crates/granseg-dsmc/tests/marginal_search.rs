@@ -116,6 +116,17 @@ fn bad_parameters_are_errors_naming_them() {
 /// Two species mechanically identical to the gas (mu = omega = 1,
 /// alpha0 = alpha) in one Case I slab with a temperature gradient: each is a
 /// gas particle, so n0/n is uniform and Lambda = 0, chi = 1 exactly.
+///
+/// The within-run jackknife error of such a short run is about half the
+/// seed-to-seed scatter of its Lambda (slow fluctuations of the impurity
+/// profile; `dsmc_enskog.md` sections 9.5 and 10.5), so a fixed-seed test
+/// against a multiple of the jackknife error fails by chance for a large
+/// fraction of trajectories. Here the error comes from the scatter of
+/// `R = 8` independent replicas (seeds `replica_seed(11, r)`): the mean over
+/// replicas of the two species' mean, `t = mean/(s/sqrt(R))` with `R - 1 = 7`
+/// degrees of freedom, must satisfy `|t| < 5.408` (Student's t, two-sided
+/// 0.1%: one chance failure per thousand trajectories); `chi - 1` likewise,
+/// with the 1e-3 allowance of the single-run version.
 #[test]
 fn identical_impurities_have_zero_lambda() {
     let mut s = MarginalSpec::fig4(1.0);
@@ -127,19 +138,44 @@ fn identical_impurities_have_zero_lambda() {
     s.blocks = 10;
     s.block_time = 4.0;
     s.transient = 15.0;
-    let r = measure_lambdas(&s, &[1.0, 1.0], 11).unwrap();
-    for x in &r {
-        println!(
-            "identical: Lambda = {:.4} +- {:.4}, chi = {:.4} +- {:.4}",
-            x.lambda.value, x.lambda.error, x.chi.value, x.chi.error
-        );
-        assert!(x.lambda.error > 0.0 && x.lambda.error < 0.1);
-        assert!(x.lambda.value.abs() < 3.5 * x.lambda.error, "{x:?}");
-        assert!(
-            (x.chi.value - 1.0).abs() < 3.5 * x.chi.error + 1e-3,
-            "{x:?}"
-        );
+    const R: u64 = 8;
+    const T_7_0999: f64 = 5.408;
+    // independent replicas, one thread each (results do not depend on the threads)
+    let runs: Vec<Vec<SpeciesLambda>> = std::thread::scope(|sc| {
+        let hs: Vec<_> = (0..R)
+            .map(|rep| {
+                let s = &s;
+                sc.spawn(move || measure_lambdas(s, &[1.0, 1.0], replica_seed(11, rep)).unwrap())
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let (mut lam, mut chi) = (Vec::new(), Vec::new());
+    for (rep, r) in runs.iter().enumerate() {
+        for x in r {
+            println!(
+                "identical, replica {rep}: Lambda = {:.4} +- {:.4}, chi = {:.4} +- {:.4}",
+                x.lambda.value, x.lambda.error, x.chi.value, x.chi.error
+            );
+            assert!(x.lambda.error > 0.0 && x.lambda.error < 0.1);
+        }
+        lam.push(0.5 * (r[0].lambda.value + r[1].lambda.value));
+        chi.push(0.5 * (r[0].chi.value + r[1].chi.value));
     }
+    let mean_err = |xs: &[f64]| {
+        let n = xs.len() as f64;
+        let m = xs.iter().sum::<f64>() / n;
+        let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+        (m, (v / n).sqrt())
+    };
+    let (l, el) = mean_err(&lam);
+    let (c, ec) = mean_err(&chi);
+    println!(
+        "identical, {R} replicas: Lambda = {l:.4} +- {el:.4} (t = {:.2}), chi = {c:.4} +- {ec:.4}",
+        l / el
+    );
+    assert!(el > 0.0 && l.abs() < T_7_0999 * el, "Lambda {l} +- {el}");
+    assert!((c - 1.0).abs() < T_7_0999 * ec + 1e-3, "chi {c} +- {ec}");
 }
 
 fn theory(omega: f64) -> Vec<(EnskogSonine, Option<f64>)> {
