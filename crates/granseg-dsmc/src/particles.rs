@@ -227,28 +227,36 @@ pub(crate) fn split_at_bounds<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Ve
     out
 }
 
+/// Bit of a leaver flag ([`leaver_bits`]): the position is in the next cell down.
+const DOWN_BIT: u8 = 1;
+/// Bit of a leaver flag: the position is in the next cell up.
+const UP_BIT: u8 = 2;
+/// Bit of a leaver flag: the position is outside the cell and its two
+/// neighbours (or NaN).
+const FAR_BIT: u8 = 4;
 /// Flag of a particle whose flight in the step crosses a wall (set by the
 /// branch-free pass of [`BlockView::flight`], cleared when its wall flight is done).
-const WALL_FLAG: u32 = 2;
-/// Flag of a particle outside its cell after the flight.
-const LEAVE_FLAG: u32 = 1;
-/// Flag of a position above its cell.
-const UP_FLAG: u32 = 4;
-/// Flag of a position outside its cell and its two neighbours.
-const FAR_FLAG: u32 = 8;
+const WALL_BIT: u8 = 8;
 
-/// `lo <= y < hi` (false for NaN), branch-free.
+/// Leaver flag of the stored position `y` for a cell `lo <= y < hi` whose
+/// neighbours end at `lo2` and `hi2` (`b = [lo, hi, lo2, hi2]`): [`DOWN_BIT`]
+/// if `lo2 <= y < lo`, [`UP_BIT`] if `hi <= y < hi2`, [`FAR_BIT`] if `y` is
+/// outside `[lo2, hi2)` (or NaN), 0 if it stays. Branch-free.
 #[inline(always)]
-fn within(y: Real, lo: Real, hi: Real) -> bool {
-    (y >= lo) & (y < hi)
+fn leaver_bits(y: Real, b: [Real; 4]) -> u8 {
+    let inn = (y >= b[2]) & (y < b[3]);
+    ((inn & (y < b[0])) as u8 * DOWN_BIT)
+        | ((inn & (y >= b[1])) as u8 * UP_BIT)
+        | ((!inn) as u8 * FAR_BIT)
 }
 
-/// [`LEAVE_FLAG`] if the stored position `y` is outside the cell
-/// `lo <= y < hi` (or NaN), [`UP_FLAG`] if `y >= hi`, [`FAR_FLAG`] if `y`
-/// is also outside the neighbouring cells, `lo2 <= y < hi2`. Branch-free.
+/// Bit 0 of each byte of `x` (little-endian: byte `k` is slot `k`) packed
+/// into the 8 bits of the result (bit `k` from byte `k`). The product places
+/// byte `k`'s bit at bit `56 + k`; the cross terms are distinct powers of two
+/// below bit 56 or above bit 63, so nothing carries into the top byte.
 #[inline(always)]
-fn cell_flags(y: Real, lo: Real, hi: Real, lo2: Real, hi2: Real) -> u32 {
-    (!within(y, lo, hi) as u32) | (((y >= hi) as u32) << 2) | ((!within(y, lo2, hi2) as u32) << 3)
+fn gather_bit0(x: u64) -> u64 {
+    ((x & 0x0101_0101_0101_0101).wrapping_mul(0x0102_0408_1020_4080)) >> 56
 }
 
 /// Per-block work buffers of [`BlockView::flight`] (kept between steps to
@@ -257,7 +265,7 @@ fn cell_flags(y: Real, lo: Real, hi: Real, lo2: Real, hi2: Real) -> u32 {
 /// further), and the down, up and further leavers of the previous cell.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct FlightScratch {
-    flags: Vec<u32>,
+    flags: Vec<u8>,
     dn: Vec<u32>,
     up: Vec<u32>,
     far: Vec<u32>,
@@ -276,7 +284,7 @@ fn grow<T: Copy + Default>(v: &mut Vec<T>, n: usize) {
 
 impl FlightScratch {
     fn bytes(&self) -> usize {
-        4 * self.flags.capacity()
+        self.flags.capacity()
             + 4 * [
                 &self.dn,
                 &self.up,
@@ -880,15 +888,17 @@ impl<const D: usize> BlockView<'_, D> {
                 Real::NEG_INFINITY
             };
             let hi2 = grid.y_bound.get(c + 2).copied().unwrap_or(Real::INFINITY);
+            let bounds = [lo, hi, lo2, hi2];
             // 1. the flights that stay between the walls, `y + v_y dt` in
             //    stored precision (no branches and one width, so the compiler
             //    vectorises it, 4 particles per instruction); a particle that
             //    would cross a wall keeps its position here and is flagged with
-            //    WALL_FLAG
-            grow(&mut k.flags, n);
+            //    WALL_BIT. Flags are bytes, padded with zeros to 8 per group.
+            let n8 = n.next_multiple_of(8);
+            grow(&mut k.flags, n8);
             let vy = &self.v[1][s0..s0 + n];
             let fl = &mut k.flags[..n];
-            let mut wall = 0u32;
+            let mut wall = 0u8;
             // `&` rather than `&&` and indices into slices of one length:
             // no branches, so the loop vectorises
             for i in 0..n {
@@ -897,19 +907,18 @@ impl<const D: usize> BlockView<'_, D> {
                 let inside = (yn <= hh) & (yn >= -hh);
                 let yr = if inside { yn } else { y0 };
                 ys[i] = yr;
-                let out = (!inside) as u32;
+                let out = (!inside) as u8;
                 wall |= out;
-                fl[i] = cell_flags(yr, lo, hi, lo2, hi2) | (out << 1);
+                fl[i] = leaver_bits(yr, bounds) | (out * WALL_BIT);
             }
-            let wall = wall != 0;
             // 2. the wall hits, in slot order (the re-emission stream is drawn in
             //    the same order as a single loop would draw it), in double
             //    precision. Only the flagged particles: the others have already
             //    moved in pass 1, and moving them again would fly a particle
             //    near a wall twice in one step.
-            if wall {
+            if wall != 0 {
                 for (s, (yi, f)) in ys.iter_mut().zip(fl.iter_mut()).enumerate() {
-                    if *f & WALL_FLAG == 0 {
+                    if *f & WALL_BIT == 0 {
                         continue;
                     }
                     let i = s0 + s;
@@ -921,31 +930,40 @@ impl<const D: usize> BlockView<'_, D> {
                         col[i] = x as Real;
                     }
                     *yi = y as Real;
-                    *f = cell_flags(*yi, lo, hi, lo2, hi2);
+                    *f = leaver_bits(*yi, bounds);
                 }
             }
-            // 3. the slots of the leavers down (to c - 1) and up (to c + 1),
-            //    branch-free and ascending; then those that go further (rare)
+            k.flags[n..n8].fill(0);
+            // 3. the slots of the leavers down (to c - 1), up (to c + 1) and
+            //    further, ascending: bit masks of 64 slots from the flag bytes
+            //    (8 at a time), then one list entry per set bit
             grow(&mut k.dn, n);
             grow(&mut k.up, n);
-            let (dn, up) = (&mut k.dn[..n], &mut k.up[..n]);
-            let (mut nd, mut nu, mut any) = (0usize, 0usize, 0u32);
-            const KIND: u32 = LEAVE_FLAG | UP_FLAG | FAR_FLAG;
-            for (s, &f) in fl.iter().enumerate() {
-                dn[nd] = s as u32;
-                up[nu] = s as u32;
-                nd += (f & KIND == LEAVE_FLAG) as usize;
-                nu += (f & KIND == LEAVE_FLAG | UP_FLAG) as usize;
-                any |= f;
-            }
-            let mut nf = 0;
-            if any & FAR_FLAG != 0 {
-                for (s, &f) in fl.iter().enumerate() {
-                    if f & FAR_FLAG != 0 {
-                        grow(&mut k.far, nf + 1);
-                        k.far[nf] = s as u32;
-                        nf += 1;
-                    }
+            let (mut nd, mut nu, mut nf) = (0usize, 0usize, 0usize);
+            for (w, fw) in k.flags[..n8].chunks(64).enumerate() {
+                let (mut md, mut mu, mut mf) = (0u64, 0u64, 0u64);
+                for (g, f8) in fw.chunks_exact(8).enumerate() {
+                    let x = u64::from_le_bytes(f8.try_into().expect("8 flags"));
+                    md |= gather_bit0(x >> DOWN_BIT.trailing_zeros()) << (8 * g);
+                    mu |= gather_bit0(x >> UP_BIT.trailing_zeros()) << (8 * g);
+                    mf |= gather_bit0(x >> FAR_BIT.trailing_zeros()) << (8 * g);
+                }
+                let s = 64 * w as u32;
+                while md != 0 {
+                    k.dn[nd] = s + md.trailing_zeros();
+                    nd += 1;
+                    md &= md - 1;
+                }
+                while mu != 0 {
+                    k.up[nu] = s + mu.trailing_zeros();
+                    nu += 1;
+                    mu &= mu - 1;
+                }
+                while mf != 0 {
+                    grow(&mut k.far, nf + 1);
+                    k.far[nf] = s + mf.trailing_zeros();
+                    nf += 1;
+                    mf &= mf - 1;
                 }
             }
             // 4. exchange with the up-leavers of the previous cell, then the
@@ -1048,6 +1066,49 @@ impl<const D: usize> BlockView<'_, D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `gather_bit0` packs bit 0 of each byte, and `leaver_bits` names the
+    /// cell a stored position is in relative to `c` as `cell_of` does.
+    #[test]
+    fn leaver_flags_agree_with_cell_of() {
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        for _ in 0..10_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let naive = (0..8).fold(0u64, |m, k| m | (((x >> (8 * k)) & 1) << k));
+            assert_eq!(gather_bit0(x), naive, "{x:016x}");
+        }
+        let (cells, h) = (60usize, 17.3f64);
+        let g = Grid::new(cells, h, 1);
+        for c in 0..cells {
+            let b = [
+                g.y_bound[c],
+                g.y_bound[c + 1],
+                if c > 0 {
+                    g.y_bound[c - 1]
+                } else {
+                    Real::NEG_INFINITY
+                },
+                g.y_bound.get(c + 2).copied().unwrap_or(Real::INFINITY),
+            ];
+            for k in 0..2000 {
+                let y = ((k as f64 / 1999.0 - 0.5) * h) as Real;
+                let cn = g.cell_of(y as f64);
+                let want = if cn == c {
+                    0
+                } else if cn + 1 == c {
+                    DOWN_BIT
+                } else if cn == c + 1 {
+                    UP_BIT
+                } else {
+                    FAR_BIT
+                };
+                assert_eq!(leaver_bits(y, b), want, "{c} {y}");
+            }
+            assert_eq!(leaver_bits(Real::NAN, b), FAR_BIT);
+        }
+    }
 
     /// `y_bound` decides cell membership exactly as `cell_of` does, for every
     /// stored position near each bound and for random ones.
