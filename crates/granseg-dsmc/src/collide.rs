@@ -54,8 +54,8 @@ impl<const D: usize> Velocity<D> for [f32; D] {
 }
 
 /// The velocities of a set of particles, by index: a slice of stored
-/// velocities (`[V]`, the Enskog engine) or the per-component columns of a
-/// cell ([`Columns`], the Boltzmann engine). Loads and stores as [`Velocity`].
+/// velocities (`[V]`) or per-component columns ([`Columns`], the Boltzmann
+/// and Enskog engines). Loads and stores as [`Velocity`].
 pub(crate) trait Velocities<const D: usize> {
     /// Number of particles.
     fn count(&self) -> usize;

@@ -11,7 +11,9 @@
 //!
 //! One step of length `dt`:
 //! 1. free flight (walls as in the Boltzmann engine, or periodic in y with
-//!    [`EnskogOptions::periodic`]), counting sort by cell;
+//!    [`EnskogOptions::periodic`]) in the Boltzmann engine's in-place cell
+//!    storage (`f32` columns, only the cell leavers move), then the interior
+//!    particles of each cell first (`dsmc_enskog.md` section 10);
 //! 2. Case I kicks of every cell, then cell by cell (sequentially, upwards on
 //!    even and downwards on odd steps, random stream `(seed, step, cell, 1)`,
 //!    so the result never depends on the number of threads; the order is
@@ -355,8 +357,13 @@ pub struct EnskogSlab<const D: usize> {
 /// (this crate enables `serde_json/float_roundtrip`).
 ///
 /// Between steps the particles are sorted by the cells of the last collision
-/// stage (offsets `off`) and have NOT yet made the next free flight (unlike
-/// [`crate::engine::DsmcState`], whose particles have).
+/// stage (offsets `off`, in their storage order) and have NOT yet made the
+/// next free flight (unlike [`crate::engine::DsmcState`], whose particles
+/// have). Positions and velocities are stored in single precision
+/// (`dsmc_enskog.md` section 10.1): a state written by this version holds
+/// `f32`-exact values and restores bit-identically; a state with other
+/// values (written by the `f64` storage before) restores with its values
+/// rounded to `f32`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EnskogState {
     /// The configuration.
