@@ -227,27 +227,34 @@ pub(crate) fn split_at_bounds<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Ve
     out
 }
 
-/// Bit of a leaver flag ([`leaver_bits`]): the position is in the next cell down.
-const DOWN_BIT: u8 = 1;
-/// Bit of a leaver flag: the position is in the next cell up.
-const UP_BIT: u8 = 2;
-/// Bit of a leaver flag: the position is outside the cell and its two
-/// neighbours (or NaN).
-const FAR_BIT: u8 = 4;
-/// Flag of a particle whose flight in the step crosses a wall (set by the
-/// branch-free pass of [`BlockView::flight`], cleared when its wall flight is done).
+/// Rank of a position that stays in its cell ([`cell_rank`]).
+const STAY: u8 = 2;
+/// Flag of a particle whose flight in the step crosses a wall (added to its
+/// rank by the branch-free pass of [`BlockView::flight`], cleared when its
+/// wall flight is done).
 const WALL_BIT: u8 = 8;
 
-/// Leaver flag of the stored position `y` for a cell `lo <= y < hi` whose
-/// neighbours end at `lo2` and `hi2` (`b = [lo, hi, lo2, hi2]`): [`DOWN_BIT`]
-/// if `lo2 <= y < lo`, [`UP_BIT`] if `hi <= y < hi2`, [`FAR_BIT`] if `y` is
-/// outside `[lo2, hi2)` (or NaN), 0 if it stays. Branch-free.
+/// Rank of the stored position `y` relative to a cell `lo <= y < hi` whose
+/// neighbours end at `lo2` and `hi2` (`b = [lo, hi, lo2, hi2]`): the number
+/// of the four bounds `lo2 <= lo <= hi <= hi2` at or below `y`, i.e. 1 in the
+/// next cell down, [`STAY`] in the cell, 3 in the next cell up, 0 or 4
+/// further away (0 also for NaN). In bits (`b1 b0`): down `01`, up `11`,
+/// further `00` (4 is `100`), stay `10`. Branch-free.
 #[inline(always)]
-fn leaver_bits(y: Real, b: [Real; 4]) -> u8 {
-    let inn = (y >= b[2]) & (y < b[3]);
-    ((inn & (y < b[0])) as u8 * DOWN_BIT)
-        | ((inn & (y >= b[1])) as u8 * UP_BIT)
-        | ((!inn) as u8 * FAR_BIT)
+fn cell_rank(y: Real, b: [Real; 4]) -> u8 {
+    (y >= b[2]) as u8 + (y >= b[0]) as u8 + (y >= b[1]) as u8 + (y >= b[3]) as u8
+}
+
+/// The down, up and further masks of 8 ranks ([`cell_rank`], byte `k` of `x`
+/// is slot `k`), 8 bits each (see [`gather_bit0`]).
+#[inline(always)]
+fn rank_masks(x: u64) -> [u64; 3] {
+    let x1 = x >> 1; // bit 0 of each byte: its b1
+    [
+        gather_bit0(x & !x1),
+        gather_bit0(x & x1),
+        gather_bit0(!(x | x1)),
+    ]
 }
 
 /// Bit 0 of each byte of `x` (little-endian: byte `k` is slot `k`) packed
@@ -909,7 +916,7 @@ impl<const D: usize> BlockView<'_, D> {
                 ys[i] = yr;
                 let out = (!inside) as u8;
                 wall |= out;
-                fl[i] = leaver_bits(yr, bounds) | (out * WALL_BIT);
+                fl[i] = cell_rank(yr, bounds) | (out * WALL_BIT);
             }
             // 2. the wall hits, in slot order (the re-emission stream is drawn in
             //    the same order as a single loop would draw it), in double
@@ -930,10 +937,10 @@ impl<const D: usize> BlockView<'_, D> {
                         col[i] = x as Real;
                     }
                     *yi = y as Real;
-                    *f = leaver_bits(*yi, bounds);
+                    *f = cell_rank(*yi, bounds);
                 }
             }
-            k.flags[n..n8].fill(0);
+            k.flags[n..n8].fill(STAY);
             // 3. the slots of the leavers down (to c - 1), up (to c + 1) and
             //    further, ascending: bit masks of 64 slots from the flag bytes
             //    (8 at a time), then one list entry per set bit
@@ -944,9 +951,10 @@ impl<const D: usize> BlockView<'_, D> {
                 let (mut md, mut mu, mut mf) = (0u64, 0u64, 0u64);
                 for (g, f8) in fw.chunks_exact(8).enumerate() {
                     let x = u64::from_le_bytes(f8.try_into().expect("8 flags"));
-                    md |= gather_bit0(x >> DOWN_BIT.trailing_zeros()) << (8 * g);
-                    mu |= gather_bit0(x >> UP_BIT.trailing_zeros()) << (8 * g);
-                    mf |= gather_bit0(x >> FAR_BIT.trailing_zeros()) << (8 * g);
+                    let [d, u, f] = rank_masks(x);
+                    md |= d << (8 * g);
+                    mu |= u << (8 * g);
+                    mf |= f << (8 * g);
                 }
                 let s = 64 * w as u32;
                 while md != 0 {
@@ -1067,7 +1075,7 @@ impl<const D: usize> BlockView<'_, D> {
 mod tests {
     use super::*;
 
-    /// `gather_bit0` packs bit 0 of each byte, and `leaver_bits` names the
+    /// `gather_bit0` packs bit 0 of each byte, and `cell_rank` names the
     /// cell a stored position is in relative to `c` as `cell_of` does.
     #[test]
     fn leaver_flags_agree_with_cell_of() {
@@ -1096,17 +1104,23 @@ mod tests {
                 let y = ((k as f64 / 1999.0 - 0.5) * h) as Real;
                 let cn = g.cell_of(y as f64);
                 let want = if cn == c {
-                    0
+                    [0, 0, 0]
                 } else if cn + 1 == c {
-                    DOWN_BIT
+                    [1, 0, 0]
                 } else if cn == c + 1 {
-                    UP_BIT
+                    [0, 1, 0]
                 } else {
-                    FAR_BIT
+                    [0, 0, 1]
                 };
-                assert_eq!(leaver_bits(y, b), want, "{c} {y}");
+                // in byte `k` of a word of stay ranks
+                let r = cell_rank(y, b) as u64;
+                for k in [0, 3, 7] {
+                    let x = (0x0202_0202_0202_0202u64 & !(0xFF << (8 * k))) | (r << (8 * k));
+                    assert_eq!(rank_masks(x), want.map(|m| m << k), "{c} {y} {k}");
+                }
             }
-            assert_eq!(leaver_bits(Real::NAN, b), FAR_BIT);
+            let x = 0x0202_0202_0202_0200u64 | cell_rank(Real::NAN, b) as u64;
+            assert_eq!(rank_masks(x), [0, 0, 1]);
         }
     }
 
