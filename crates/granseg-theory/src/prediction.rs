@@ -128,6 +128,17 @@ pub struct Prediction {
     pub dp_star: SonineLevels,
     /// Reduced thermal diffusion coefficient `DT*` (gradient of `ln T`).
     pub dt_star: SonineLevels,
+    /// Case II only (dilute): the impurity's reduced normal stress `P0*_yy = T0_yy/T0` in the
+    /// sheared gas at `chi_II` (Grad, [`shear::impurity::ImpurityShearState`]).
+    #[serde(default)]
+    pub impurity_normal_stress: Option<f64>,
+    /// Case II only (dilute): `Lambda_2nd / P0*_yy`, the NS thermal force balanced by the
+    /// anisotropic impurity normal stress `n0 T0_yy` instead of `n0 T0`
+    /// (`docs/derivations/case_ii_heavy_impurity.md`, eq. 4; the `Lambda_theta` term of
+    /// eq. 2 left out). An estimate beside the paper's isotropic ansatz, not a solution of a
+    /// kinetic equation.
+    #[serde(default)]
+    pub lambda_anisotropic: Option<f64>,
     /// What could not be computed, and why (one line per failed quantity).
     pub failures: Vec<String>,
 }
@@ -304,6 +315,18 @@ pub fn predict(mechanics: &Mechanics, case: Case, phi: f64) -> Result<Prediction
             slot(&mut lambda, sonine, t.map(|t| t.3));
         }
     }
+    let impurity_normal_stress = match (case, chi) {
+        (Case::II, Some(chi)) if !dense => keep(
+            &mut failures,
+            "impurity_normal_stress",
+            shear::impurity::ImpurityShearState::at(mechanics, chi).map(|s| s.p0_yy),
+        ),
+        _ => None,
+    };
+    let lambda_anisotropic = match (lambda.second, impurity_normal_stress) {
+        (Some(l), Some(p)) if p > 0.0 => Some(l / p),
+        _ => None,
+    };
     Ok(Prediction {
         mechanics: *mechanics,
         case,
@@ -326,6 +349,8 @@ pub fn predict(mechanics: &Mechanics, case: Case, phi: f64) -> Result<Prediction
         d0_star,
         dp_star,
         dt_star,
+        impurity_normal_stress,
+        lambda_anisotropic,
         failures,
     })
 }
@@ -351,6 +376,37 @@ pub fn lambda_at_chi(mechanics: &Mechanics, chi: f64) -> Result<SonineLevels> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn case_ii_anisotropy_of_an_identical_impurity_is_the_gas_normal_stress() {
+        // An impurity identical to the gas has the gas's pressure tensor: P0*_yy (impurity
+        // balance at chi_II = 1) equals the gas's P_yy/p from its own simple-shear solution,
+        // and Lambda / P0*_yy = 0. Case I carries no anisotropy estimate.
+        for d in [2, 3] {
+            let m = Mechanics::new(d, 0.9, 0.9, 1.0, 1.0).unwrap();
+            let p = predict(&m, Case::II, 0.0).unwrap();
+            let gas = p.shear.unwrap();
+            let p0 = p.impurity_normal_stress.unwrap();
+            assert!(
+                (p0 - gas.p_yy).abs() < 1e-9,
+                "d = {d}: {p0} vs {}",
+                gas.p_yy
+            );
+            assert!(p.lambda_anisotropic.unwrap().abs() < 1e-9);
+            assert!(
+                predict(&m, Case::I, 0.0)
+                    .unwrap()
+                    .impurity_normal_stress
+                    .is_none()
+            );
+        }
+        // a heavy impurity is colder along y than on average (P0*_yy < 1): the estimate lies
+        // above the isotropic Lambda
+        let m = Mechanics::new(3, 0.9, 0.9, 4.0, 1.0).unwrap();
+        let p = predict(&m, Case::II, 0.0).unwrap();
+        assert!(p.impurity_normal_stress.unwrap() < 1.0);
+        assert!(p.lambda_anisotropic.unwrap() > p.lambda.second.unwrap());
+    }
 
     #[test]
     fn elastic_gas_has_elastic_coefficients_and_serialises() {

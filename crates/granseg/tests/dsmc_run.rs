@@ -94,6 +94,16 @@ fn run_directory_holds_config_profiles_summary_and_checkpoint() {
         assert!(e["error"].as_f64().unwrap() > 0.0, "{q}: {e}");
     }
     assert!(imp["chi"]["theory"]["chi_II"].is_number(), "{imp}");
+    // Case II: the anisotropy estimate Lambda_2nd / P0*_yy beside the isotropic levels
+    let th = &imp["Lambda"]["theory"];
+    let (l2, p0) = (
+        th["second_sonine"].as_f64().unwrap(),
+        th["impurity_normal_stress_P0yy_grad"].as_f64().unwrap(),
+    );
+    assert!(
+        (th["second_sonine_over_P0yy"].as_f64().unwrap() - l2 / p0).abs() < 1e-12,
+        "{th}"
+    );
     assert!(
         s["measured"]["shear_rate_a_star"]["dsmc"]["value"]
             .as_f64()

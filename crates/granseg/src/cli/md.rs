@@ -445,15 +445,11 @@ fn build_summary(
             "mu": imp.mu, "omega": imp.omega, "alpha0": imp.alpha0, "particles": imp.number,
             "Lambda": {
                 "md": est(lam),
-                "theory": p.as_ref().map(|p| json!({
-                    "first_sonine": p.lambda.first,
-                    "modified_first_sonine": p.lambda.modified,
-                    "second_sonine": p.lambda.second,
-                })),
+                "theory": p.as_ref().map(crate::report::lambda_theory_json),
             },
             "chi": {
                 "md": est(chi),
-                "theory": p.as_ref().map(|p| json!({ "chi_I": p.chi_i, "chi_II": p.chi_ii })),
+                "theory": p.as_ref().map(crate::report::chi_theory_json),
             },
         }));
     }

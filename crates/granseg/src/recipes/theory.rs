@@ -40,6 +40,11 @@ pub const QUANTITIES: &[(&str, &str)] = &[
         "thermal diffusion factor, second Sonine, with chi of `case`",
     ),
     (
+        "Lambda_second_anisotropic",
+        "Case II (dilute): second Sonine Lambda over Grad's impurity normal stress P0*_yy \
+         (case_ii_heavy_impurity.md, eq. 4)",
+    ),
+    (
         "lambda_star_ns",
         "reduced thermal conductivity lambda/lambda0, NS, Case I (white noise)",
     ),
@@ -280,6 +285,15 @@ pub fn value_at(quantity: &str, pt: &Point) -> Result<f64, TheoryValueError> {
             let p = pred()?;
             opt(sonine(&p, level), "lambda")
         }
+        "Lambda_second_anisotropic" => {
+            if !pt.case_ii {
+                return Err(failed(
+                    quantity,
+                    "defined for Case II only (the sheared impurity's anisotropy)",
+                ));
+            }
+            opt(pred()?.lambda_anisotropic, "impurity_normal_stress")
+        }
         "marginal_mu_first" | "marginal_mu_modified" | "marginal_mu_second" => {
             let level = &quantity["marginal_mu_".len()..];
             if pt.case_ii {
@@ -381,5 +395,39 @@ mod tests {
         assert!((chi - 1.0).abs() < 1e-9, "{chi}");
         let l = value("lambda_star_grad", &params("alpha = 1.0")).unwrap();
         assert!((l - 1.0).abs() < 1e-9, "{l}");
+    }
+
+    #[test]
+    fn anisotropic_lambda_is_case_ii_only() {
+        // identical impurity: Lambda = 0 whatever its normal stress
+        let l = value(
+            "Lambda_second_anisotropic",
+            &params(
+                "alpha = 0.9
+case = 'II'",
+            ),
+        )
+        .unwrap();
+        assert!(l.abs() < 1e-9, "{l}");
+        // heavy sheared impurity: P0*_yy < 1 raises the estimate above the isotropic value
+        let p = params(
+            "alpha = 0.9
+mu = 4.0
+case = 'II'",
+        );
+        let (a, b) = (
+            value("Lambda_second_anisotropic", &p).unwrap(),
+            value("Lambda_second", &p).unwrap(),
+        );
+        assert!(a > b && b > 0.0, "{a} vs {b}");
+        let e = value(
+            "Lambda_second_anisotropic",
+            &params(
+                "alpha = 0.9
+mu = 4.0",
+            ),
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("Case II"), "{e}");
     }
 }

@@ -12,6 +12,29 @@
 
 pub mod replicas;
 
+/// The theory block of an impurity's `Lambda` in a run's `summary.json` (DSMC and MD): the
+/// three Sonine levels at the case's temperature ratio (`chi_used`), and for Case II the
+/// anisotropy estimate `Lambda_2nd / P0*_yy` with Grad's `P0*_yy`
+/// ([`granseg_theory::prediction::Prediction::lambda_anisotropic`]).
+pub fn lambda_theory_json(p: &granseg_theory::prediction::Prediction) -> serde_json::Value {
+    let mut v = serde_json::json!({
+        "first_sonine": p.lambda.first,
+        "modified_first_sonine": p.lambda.modified,
+        "second_sonine": p.lambda.second,
+        "chi_used": p.chi,
+    });
+    if let Some(p0) = p.impurity_normal_stress {
+        v["impurity_normal_stress_P0yy_grad"] = p0.into();
+        v["second_sonine_over_P0yy"] = p.lambda_anisotropic.into();
+    }
+    v
+}
+
+/// The theory block of an impurity's `chi` in a run's `summary.json`.
+pub fn chi_theory_json(p: &granseg_theory::prediction::Prediction) -> serde_json::Value {
+    serde_json::json!({ "chi_I": p.chi_i, "chi_II": p.chi_ii })
+}
+
 use crate::figures::{Axis, DataPoint, Figure, Line, Points, Rgb};
 use crate::recipes::engine::{Measurement, measurement};
 use crate::recipes::sweep::RunOutcome;

@@ -203,16 +203,11 @@ pub fn build(
             "Lambda": {
                 "dsmc": est(lam),
                 "uniform_in_bulk": uniform,
-                "theory": p.map(|p| json!({
-                    "first_sonine": p.lambda.first,
-                    "modified_first_sonine": p.lambda.modified,
-                    "second_sonine": p.lambda.second,
-                    "chi_used": p.chi,
-                })),
+                "theory": p.map(crate::report::lambda_theory_json),
             },
             "chi": {
                 "dsmc": est(chi),
-                "theory": p.map(|p| json!({ "chi_I": p.chi_i, "chi_II": p.chi_ii })),
+                "theory": p.map(crate::report::chi_theory_json),
             },
         }));
         lines.push(format!(
@@ -228,6 +223,13 @@ pub fn build(
             fmt_opt(p.and_then(|p| p.chi_i)),
             fmt_opt(p.and_then(|p| p.chi_ii)),
         ));
+        if let Some(l) = p.and_then(|p| p.lambda_anisotropic) {
+            lines.push(format!(
+                "  Case II with the impurity's Grad normal stress: Lambda_2nd/P0*_yy = {l:.4} \
+                 (P0*_yy = {})",
+                fmt_opt(p.and_then(|p| p.impurity_normal_stress))
+            ));
+        }
     }
     let a_star = analysis
         .as_ref()
