@@ -323,6 +323,81 @@ pub(crate) fn kick_test_set<const D: usize, S: Velocities<D> + ?Sized>(
     0.5 * mass * de
 }
 
+/// Unit vectors uniform on the sphere for the d = 3 collisions of
+/// [`collide_cell`], drawn ahead of the collisions that use them (Marsaglia
+/// 1972 as in [`contact_impulse_3d`], 32 bits per coordinate): a refill makes
+/// [`DIRECTIONS`] tries without a branch on the rejection (a point outside the
+/// unit disk is written and not counted), so the direction of an accepted
+/// collision costs no square root and no unpredictable branch on its path.
+/// The directions are independent of everything else and each is used once,
+/// in order, so the collisions have the same law as with a direction drawn at
+/// each collision; unused ones are dropped at the end of the cell.
+struct Directions {
+    n: [[f64; 3]; DIRECTIONS],
+    len: usize,
+    next: usize,
+}
+
+/// Tries per refill of [`Directions`] (about `pi/4` of them are kept).
+const DIRECTIONS: usize = 16;
+
+impl Directions {
+    fn new() -> Self {
+        Directions {
+            n: [[0.0; 3]; DIRECTIONS],
+            len: 0,
+            next: 0,
+        }
+    }
+
+    /// The next direction.
+    #[inline(always)]
+    fn take(&mut self, rng: &mut Rng) -> [f64; 3] {
+        if self.next == self.len {
+            self.refill(rng);
+        }
+        let n = self.n[self.next];
+        self.next += 1;
+        n
+    }
+
+    /// [`DIRECTIONS`] tries: the draws first, then the points (in lanes:
+    /// `u 2^-31 - 1` for the 32-bit word `u` is computed as the signed word
+    /// `u - 2^31` times `2^-31`, the same value, which converts in SIMD),
+    /// then the kept ones in order.
+    #[inline(never)]
+    fn refill(&mut self, rng: &mut Rng) {
+        self.len = 0;
+        self.next = 0;
+        let scale = 1.0 / (1u64 << 31) as f64;
+        let coord = |u: u32| (u ^ 0x8000_0000) as i32 as f64 * scale;
+        while self.len == 0 {
+            let r: [u64; DIRECTIONS] = std::array::from_fn(|_| rng.next_u64());
+            let (mut a, mut b) = ([0.0; DIRECTIONS], [0.0; DIRECTIONS]);
+            let (mut r2, mut f) = ([0.0; DIRECTIONS], [0.0; DIRECTIONS]);
+            for t in 0..DIRECTIONS {
+                a[t] = coord((r[t] >> 32) as u32);
+                b[t] = coord(r[t] as u32);
+                r2[t] = a[t] * a[t] + b[t] * b[t];
+                f[t] = 2.0 * (1.0 - r2[t]).max(0.0).sqrt();
+            }
+            for t in 0..DIRECTIONS {
+                // at most DIRECTIONS - 1 before the last try
+                self.n[self.len] = [a[t] * f[t], b[t] * f[t], 1.0 - 2.0 * r2[t]];
+                self.len += (r2[t] < 1.0) as usize;
+            }
+        }
+    }
+}
+
+/// `h = (s.g) s = (g - |g| n)/2` of [`contact_impulse_3d`] for a given unit
+/// vector `n` (uniform on the sphere).
+#[inline(always)]
+fn impulse_from_direction<const D: usize>(g: &[f64; D], g2: f64, n: &[f64; 3]) -> [f64; D] {
+    let gn = g2.sqrt();
+    std::array::from_fn(|k| 0.5 * (g[k] - gn * n[k]))
+}
+
 /// Two distinct uniform indices in `0..n` (`n >= 2`) from 64 random bits.
 #[inline(always)]
 fn pair(r: u64, n: usize) -> (usize, usize) {
@@ -388,6 +463,7 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
     let only_gas = species.is_empty();
     // largest violating |g| per species (majorants are raised after the step)
     let mut vmax0 = vec![0.0f64; species.len()];
+    let mut dirs = Directions::new();
     for _ in 0..ncand {
         let mut kind = usize::MAX;
         if !only_gas {
@@ -423,7 +499,7 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
             }
             let (mut a, mut b) = (vi, vj);
             out.dissipated += if D == 3 {
-                let h = contact_impulse_3d(&g, g2, rng);
+                let h = impulse_from_direction(&g, g2, &dirs.take(rng));
                 collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &h, true)
             } else {
                 let s = contact_direction(&g, g2, rng);
@@ -457,7 +533,7 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
             }
             let mut a = vi;
             o.dissipated += if D == 3 {
-                let h = contact_impulse_3d(&g, g2, rng);
+                let h = impulse_from_direction(&g, g2, &dirs.take(rng));
                 let mut b = vj;
                 collide_pair_h(&mut a, &mut b, sp.mass, 1.0, sp.alpha0, &h, false)
             } else {
@@ -517,6 +593,52 @@ mod tests {
             }
             assert!((lost - lost2).abs() < 1e-12 && (lost3 - lost4).abs() < 1e-12);
         }
+    }
+
+    /// The buffered directions are unit vectors uniform on the sphere
+    /// (`<n_k> = 0`, `<n_k^2> = 1/3`, `<n_x n_y> = 0`, to 5 standard errors),
+    /// and the impulse built from them has the hard-sphere law (`cos = s.g_hat`
+    /// with mean 2/3 and mean square 1/2, as for `contact_impulse_3d`).
+    #[test]
+    fn buffered_directions_are_uniform_and_give_the_hard_sphere_law() {
+        let mut rng = stream(7, 0, 0, 0);
+        let mut dirs = Directions::new();
+        let g = [0.3, -1.2, 0.5];
+        let g2: f64 = g.iter().map(|x| x * x).sum();
+        let gn = g2.sqrt();
+        let n = 400_000;
+        let (mut m, mut m2, mut mxy) = ([0.0f64; 3], [0.0f64; 3], 0.0);
+        let (mut c1, mut c2) = (0.0, 0.0);
+        for _ in 0..n {
+            let d = dirs.take(&mut rng);
+            let norm: f64 = d.iter().map(|x| x * x).sum();
+            assert!((norm - 1.0).abs() < 1e-12, "{norm}");
+            for k in 0..3 {
+                m[k] += d[k];
+                m2[k] += d[k] * d[k];
+            }
+            mxy += d[0] * d[1];
+            let h = impulse_from_direction(&g, g2, &d);
+            let hn = h.iter().map(|x| x * x).sum::<f64>().sqrt();
+            let c = (0..3).map(|k| h[k] * g[k]).sum::<f64>() / (hn * gn);
+            c1 += c;
+            c2 += c * c;
+        }
+        let nf = n as f64;
+        // var(n_k) = 1/3, var(n_k^2) = 1/5 - 1/9, var(n_x n_y) = 1/15
+        for k in 0..3 {
+            assert!((m[k] / nf).abs() < 5.0 * (1.0 / 3.0 / nf).sqrt(), "{m:?}");
+            let e = 5.0 * ((0.2 - 1.0 / 9.0) / nf).sqrt();
+            assert!((m2[k] / nf - 1.0 / 3.0).abs() < e, "{m2:?}");
+        }
+        assert!((mxy / nf).abs() < 5.0 * (1.0 / 15.0 / nf).sqrt(), "{mxy}");
+        assert!(
+            (c1 / nf - 2.0 / 3.0).abs() < 5.0 * (1.0f64 / 18.0 / nf).sqrt(),
+            "{} {}",
+            c1 / nf,
+            c2 / nf
+        );
+        assert!((c2 / nf - 0.5).abs() < 5.0 * (1.0f64 / 12.0 / nf).sqrt());
     }
 
     /// The contact direction of `contact_impulse_3d` has density proportional
