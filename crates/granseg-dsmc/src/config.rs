@@ -116,14 +116,15 @@ pub enum CollisionModel {
 pub enum EnskogProposal {
     /// Contact direction uniform on the sphere, majorant `chi_max N_max g_max`
     /// over the cells within `sigma` (session 3; mean acceptance at most
-    /// `<g>/(4 g_max)`).
-    #[default]
+    /// `<g>/(4 g_max)`). Always used for d = 2.
     Uniform,
-    /// d = 3: the partner displacement `sigma s_y` from bins of the cell
-    /// width with a majorant per (cell, bin) and the azimuthal bound
-    /// `M'(s_y)`, the azimuth drawn given `g` (about 1.6-2.5 times fewer
-    /// candidates per collision); interior candidates in impulse form. d = 2
-    /// uses [`EnskogProposal::Uniform`].
+    /// d = 3 (the default since session 5): the partner displacement
+    /// `sigma s_y` from bins of the cell width with a majorant per (cell, bin)
+    /// and the azimuthal bound `M'(s_y)`, the azimuth drawn given `g` (about
+    /// 1.5-2.5 times fewer candidates per collision); interior candidates in
+    /// impulse form. d = 2 uses [`EnskogProposal::Uniform`]. Checks against the
+    /// uniform proposal: `docs/derivations/enskog_dsmc_validation.md` 7.8.
+    #[default]
     Binned,
 }
 
@@ -286,7 +287,7 @@ pub struct NumericsConfig {
     /// Interval of the internal monitor (steady state, Case II feedback), mean free times (default 5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub monitor_interval: Option<f64>,
-    /// Enskog engine only: the candidate proposal (default `uniform`).
+    /// Enskog engine only: the candidate proposal (default `binned`; d = 2 always `uniform`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub enskog_proposal: Option<EnskogProposal>,
 }

@@ -1319,7 +1319,8 @@ impl<const D: usize> EnskogSlab<D> {
             }
             m
         };
-        let binned = D == 3 && self.cfg.numerics.enskog_proposal == Some(EnskogProposal::Binned);
+        let binned = D == 3
+            && self.cfg.numerics.enskog_proposal.unwrap_or_default() == EnskogProposal::Binned;
         let r_gas = if binned { 0 } else { reach(1.0) };
         let nmax: Vec<f64> = (0..cells)
             .map(|c| window_max(c, r_gas, &|cc| count(cc) as f64))

@@ -6,7 +6,7 @@
 //!
 //! Both engines come from the same build and run alternately: each round runs
 //! the Boltzmann benchmark, then the Enskog one at every `phi` with each
-//! candidate proposal (`uniform`, the default, and `binned`,
+//! candidate proposal (`binned`, the default for d = 3, and `uniform`,
 //! [`granseg_dsmc::config::EnskogProposal`]); the ratio of a round uses that
 //! round's Boltzmann figure, and the medians over the rounds are printed at
 //! the end. Environment (optional): `ENSKOG_BENCH_ROUNDS`

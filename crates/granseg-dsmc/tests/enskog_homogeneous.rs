@@ -3,12 +3,14 @@
 //! crate's closed forms): collision frequency `nu = g(phi) 4 sqrt(pi) n
 //! sigma^2 sqrt(T/m)` and pressure `p/(nT) = 1 + 4 phi g(phi)` (kinetic plus
 //! collisional transfer), and the inelastic collisional transfer
-//! `p/(nT) = 1 + 2 (1 + alpha) phi g` of the heated gas.
+//! `p/(nT) = 1 + 2 (1 + alpha) phi g` of the heated gas. Uniform proposal
+//! (`numerics.enskog_proposal = "uniform"`); the default binned proposal has the
+//! same checks in `enskog_binned.rs`.
 
 use granseg_analysis::profile::field;
 use granseg_core::Dimension;
 use granseg_dsmc::DsmcConfig;
-use granseg_dsmc::config::{DriveKind, WallKind};
+use granseg_dsmc::config::{DriveKind, EnskogProposal, WallKind};
 use granseg_dsmc::enskog::{EnskogOptions, EnskogSlab, density_for_volume_fraction, field_enskog};
 use granseg_theory::gas::contact::{compressibility_factor, contact_value};
 
@@ -33,6 +35,9 @@ fn homogeneous_config(
     };
     c.numerics.cells = Some(cells);
     c.numerics.dt = Some(0.04);
+    // the uniform proposal here (the default, binned, has its own checks in
+    // enskog_binned.rs), so that both proposals stay tested
+    c.numerics.enskog_proposal = Some(EnskogProposal::Uniform);
     c.sampling.block_time = 4.0;
     c
 }
