@@ -617,28 +617,29 @@ impl PartnerBins {
     }
 }
 
-/// The partner of gas particle `i` (slot in cell `c`) drawn uniformly among
-/// the gas particles of cell `cj` other than `i`, from the low 32 bits of `r`
-/// (multiply-shift, `jl = (r_lo n_j) >> 32`); cell `c` holds slots
-/// `base[c]..base[c] + count[c]`. Returns `(j, n_j)`, `n_j` the number of
-/// possible partners, or `None` if there is none.
+/// A gas partner drawn uniformly among the gas particles of cell `cj`, from
+/// the low 32 bits of `r` (multiply-shift, `jl = (r_lo n_j) >> 32`), leaving
+/// out slot `skip` (the first particle of the candidate when it is itself a
+/// gas particle of `cj`; `None` for an impurity or another cell); cell `cj`
+/// holds slots `base[cj]..base[cj] + count[cj]`. Returns `(j, n_j)`, `n_j` the
+/// number of possible partners, or `None` if there is none.
 #[inline]
 fn gas_partner(
     base: &[usize],
     count: &[u32],
-    c: usize,
     cj: usize,
-    i: usize,
+    skip: Option<usize>,
     r: u64,
 ) -> Option<(usize, usize)> {
-    let same = cj == c;
-    let nj = count[cj] as usize - usize::from(same);
+    let nj = count[cj] as usize - usize::from(skip.is_some());
     if nj == 0 {
         return None;
     }
-    let jl = (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
-    let j0 = base[cj] + jl;
-    Some((if same && j0 >= i { j0 + 1 } else { j0 }, nj))
+    let j0 = base[cj] + (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+    Some(match skip {
+        Some(i) if j0 >= i => (j0 + 1, nj),
+        _ => (j0, nj),
+    })
 }
 
 /// The d = 3 boundary candidate after its partner is drawn (`dsmc_enskog.md`
@@ -1549,7 +1550,7 @@ impl<const D: usize> EnskogSlab<D> {
                             // interior: the partner is in c whatever s; draw j,
                             // accept with |g|/g_max, then s with density ~ |s.g|
                             let i = g0 + li;
-                            let Some((j, _)) = gas_partner(gbase, gcount, c, c, i, r) else {
+                            let Some((j, _)) = gas_partner(gbase, gcount, c, Some(i), r) else {
                                 continue;
                             };
                             let (vi, vj) = (gv.at(i), gv.at(j));
@@ -1584,7 +1585,9 @@ impl<const D: usize> EnskogSlab<D> {
                                 self.totals.beyond_wall += 1;
                                 continue;
                             };
-                            let Some((j, nj)) = gas_partner(gbase, gcount, c, cj, i, r) else {
+                            let Some((j, nj)) =
+                                gas_partner(gbase, gcount, cj, (cj == c).then_some(i), r)
+                            else {
                                 continue;
                             };
                             let (vi, vj) = (gv.at(i), gv.at(j));
@@ -1620,7 +1623,9 @@ impl<const D: usize> EnskogSlab<D> {
                                 self.totals.beyond_wall += 1;
                                 continue;
                             };
-                            let Some((j, nj)) = gas_partner(gbase, gcount, c, cj, i, r) else {
+                            let Some((j, nj)) =
+                                gas_partner(gbase, gcount, cj, (cj == c).then_some(i), r)
+                            else {
                                 continue;
                             };
                             let (vi, vj) = (gv.at(i), gv.at(j));
@@ -1710,11 +1715,9 @@ impl<const D: usize> EnskogSlab<D> {
                             let Some(cj) = self.cell_at(yi - u) else {
                                 continue;
                             };
-                            let nj = count(cj);
-                            if nj == 0 {
+                            let Some((j, nj)) = gas_partner(gbase, gcount, cj, None, r) else {
                                 continue;
-                            }
-                            let j = gbase[cj] + (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+                            };
                             let (vi, vj) = (iv.at(i), gv.at(j));
                             let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
                             let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
@@ -1745,11 +1748,9 @@ impl<const D: usize> EnskogSlab<D> {
                             let Some(cj) = self.cell_at(yi - sk * s[1]) else {
                                 continue;
                             };
-                            let nj = count(cj);
-                            if nj == 0 {
+                            let Some((j, nj)) = gas_partner(gbase, gcount, cj, None, r) else {
                                 continue;
-                            }
-                            let j = gbase[cj] + (((r & 0xFFFF_FFFF) * nj as u64) >> 32) as usize;
+                            };
                             let (vi, vj) = (iv.at(i), gv.at(j));
                             let mut sg = 0.0;
                             for kk in 0..D {

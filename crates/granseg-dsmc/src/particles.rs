@@ -556,13 +556,30 @@ impl<const D: usize> Particles<D> {
         step: u64,
         set: u64,
     ) -> u64 {
+        self.flight_blocks(grid, dt, walls, (seed, step, set), true)
+    }
+
+    /// The free flight of every block (in parallel over the blocks or on the
+    /// calling thread; the same result), streams `(seed, step, block, 1000 +
+    /// set)`, then the leaver lists become the pending arrivals.
+    fn flight_blocks(
+        &mut self,
+        grid: &Grid,
+        dt: f64,
+        walls: &[Wall; 2],
+        (seed, step, set): (u64, u64, u64),
+        parallel: bool,
+    ) -> u64 {
         let mass = self.mass;
-        let hits = self
-            .blocks_mut(grid)
-            .into_par_iter()
-            .enumerate()
-            .map(|(b, mut w)| w.flight(grid, dt, walls, mass, (seed, step, b as u64, 1000 + set)))
-            .sum();
+        let fly = |(b, mut w): (usize, BlockView<'_, D>)| {
+            w.flight(grid, dt, walls, mass, (seed, step, b as u64, 1000 + set))
+        };
+        let views = self.blocks_mut(grid);
+        let hits = if parallel {
+            views.into_par_iter().enumerate().map(fly).sum()
+        } else {
+            views.into_iter().enumerate().map(fly).sum()
+        };
         self.swap_lists();
         hits
     }
@@ -594,10 +611,18 @@ impl<const D: usize> Particles<D> {
 
     /// Place the pending arrivals in their cells (parallel over blocks), no flight.
     pub fn fill(&mut self, grid: &Grid) {
+        self.fill_blocks(grid, true);
+    }
+
+    /// [`Self::fill`], in parallel over the blocks or on the calling thread.
+    fn fill_blocks(&mut self, grid: &Grid, parallel: bool) {
         self.prepare();
-        self.blocks_mut(grid)
-            .into_par_iter()
-            .for_each(|mut w| w.fill());
+        let views = self.blocks_mut(grid);
+        if parallel {
+            views.into_par_iter().for_each(|mut w| w.fill());
+        } else {
+            views.into_iter().for_each(|mut w| w.fill());
+        }
         for a in self.arrivals.iter_mut() {
             a.fill(0);
         }
@@ -724,22 +749,8 @@ impl<const D: usize> Particles<D> {
         step: u64,
         set: u64,
     ) -> u64 {
-        let mass = self.mass;
-        let mut hits = 0;
-        for (b, mut w) in self.blocks_mut(grid).into_iter().enumerate() {
-            hits += w.flight(grid, dt, walls, mass, (seed, step, b as u64, 1000 + set));
-        }
-        self.swap_lists();
-        self.prepare();
-        for mut w in self.blocks_mut(grid) {
-            w.fill();
-        }
-        for a in self.arrivals.iter_mut() {
-            a.fill(0);
-        }
-        for l in self.out.iter_mut().flatten() {
-            l.clear();
-        }
+        let hits = self.flight_blocks(grid, dt, walls, (seed, step, set), false);
+        self.fill_blocks(grid, false);
         hits
     }
 }
