@@ -10,24 +10,18 @@
 //! Case I slab (no segregation, `T0 = T`); checkpoint bit-identity.
 
 mod common;
-use common::{impurity_stats, mean_err};
+use common::{assert_identical_impurity_uniform, dense_config, mean_err};
 use granseg_analysis::profile::field;
 use granseg_core::Dimension;
 use granseg_dsmc::DsmcConfig;
 use granseg_dsmc::config::{DriveKind, EnskogProposal, ImpuritySpecies, WallKind};
-use granseg_dsmc::enskog::{self, EnskogOptions, EnskogSlab, density_for_volume_fraction};
+use granseg_dsmc::enskog::{self, EnskogOptions, EnskogSlab};
 use granseg_dsmc::sums::extra_field;
 use granseg_theory::gas::contact::{compressibility_factor, contact_value, impurity_contact_value};
 
 fn binned_config(phi: f64, particles: u64, h_sigma: f64, cells: usize) -> DsmcConfig {
-    let mut c = DsmcConfig::new(3, particles, 10.0);
-    c.system.h = None;
-    c.system.h_sigma = Some(h_sigma);
-    c.system.density = Some(density_for_volume_fraction(3, phi));
-    c.numerics.cells = Some(cells);
-    c.numerics.dt = Some(0.04);
+    let mut c = dense_config(3, phi, particles, h_sigma, cells);
     c.numerics.enskog_proposal = Some(EnskogProposal::Binned);
-    c.sampling.block_time = 4.0;
     c
 }
 
@@ -126,37 +120,11 @@ fn binned_rates_and_pressure_long() {
     }
 }
 
-/// Mechanically identical impurity (mu = omega = 1, alpha0 = alpha = 0.8) in
-/// the Case I slab at phi = 0.1 between thermal walls, cells of sigma/2.
+/// The identical impurity of [`common::assert_identical_impurity_uniform`] with the binned
+/// proposal, cells of sigma/2.
 fn identical_impurity(particles: u64, blocks: usize, seed: u64) {
-    let mut c = binned_config(0.1, particles, 12.0, 24);
-    c.system.alpha = 0.8;
-    c.drive.kind = DriveKind::CaseI;
-    c.impurities.push(ImpuritySpecies {
-        name: None,
-        mu: 1.0,
-        omega: 1.0,
-        alpha0: 0.8,
-        particles,
-    });
-    let mut e = EnskogSlab::<3>::new(&c, EnskogOptions::default(), seed).unwrap();
-    let s = e.run_blocks(20.0, blocks);
-    let st: Vec<(f64, f64, f64)> = s
-        .blocks
-        .iter()
-        .map(|b| impurity_stats(b, &s.y, s.h))
-        .collect();
-    let (r, er) = mean_err(&st.iter().map(|x| x.2).collect::<Vec<_>>());
-    let d = mean_err(&st.iter().map(|x| x.0 - x.1).collect::<Vec<_>>());
-    println!(
-        "binned, identical impurity phi = 0.1: n0/n bulk - near walls {:.4} +- {:.4}; T0/T bulk {r:.4} +- {er:.4}",
-        d.0, d.1
-    );
-    assert!(
-        d.0.abs() < 4.0 * d.1,
-        "segregation of an identical impurity"
-    );
-    assert!((r - 1.0).abs() < 4.0 * er, "T0/T");
+    let c = binned_config(0.1, particles, 12.0, 24);
+    assert_identical_impurity_uniform(c, particles, blocks, seed, "binned");
 }
 
 #[test]

@@ -3,24 +3,13 @@
 //! the Boltzmann engine (an independent code path).
 
 mod common;
-use common::{impurity_stats, mean_err};
+use common::{assert_identical_impurity_uniform, dense_config, mean_err};
 use granseg_analysis::profile::{BlockProfile, field};
 use granseg_core::Dimension;
-use granseg_dsmc::config::{DriveKind, ImpuritySpecies, WallKind};
+use granseg_dsmc::config::{DriveKind, EnskogProposal, ImpuritySpecies, WallKind};
 use granseg_dsmc::enskog::{self, EnskogOptions, EnskogSlab, density_for_volume_fraction};
 use granseg_dsmc::{DsmcConfig, Engine};
 use granseg_theory::gas::contact::compressibility_factor;
-
-fn dense_config(d: u32, phi: f64, particles: u64, h_sigma: f64, cells: usize) -> DsmcConfig {
-    let mut c = DsmcConfig::new(d, particles, 10.0);
-    c.system.h = None;
-    c.system.h_sigma = Some(h_sigma);
-    c.system.density = Some(density_for_volume_fraction(d as usize, phi));
-    c.numerics.cells = Some(cells);
-    c.numerics.dt = Some(0.04);
-    c.sampling.block_time = 4.0;
-    c
-}
 
 #[test]
 fn volume_fraction_out_of_range_is_an_error_naming_phi_and_the_range() {
@@ -85,40 +74,13 @@ fn heated_gas_pressure_carries_the_inelastic_collisional_transfer() {
     assert!((m - zt).abs() < 4.0 * err + 0.005 * zt);
 }
 
-/// Mechanically identical impurity (mu = omega = 1, alpha0 = alpha = 0.8) in
-/// the Case I slab at phi = 0.1 between thermal walls: the impurity is a gas
-/// particle, so n0/n is uniform (Lambda = 0) and T0/T = 1 (chi = 1).
+/// The identical impurity of [`common::assert_identical_impurity_uniform`] with the
+/// uniform proposal (the default, binned, has the same check in `enskog_binned.rs`), cells of
+/// sigma/2.
 fn identical_impurity(particles: u64, blocks: usize, seed: u64) {
     let mut c = dense_config(3, 0.1, particles, 12.0, 24);
-    c.system.alpha = 0.8;
-    c.drive.kind = DriveKind::CaseI;
-    c.impurities.push(ImpuritySpecies {
-        name: None,
-        mu: 1.0,
-        omega: 1.0,
-        alpha0: 0.8,
-        particles,
-    });
-    let mut e = EnskogSlab::<3>::new(&c, EnskogOptions::default(), seed).unwrap();
-    let s = e.run_blocks(20.0, blocks);
-    let st: Vec<(f64, f64, f64)> = s
-        .blocks
-        .iter()
-        .map(|b| impurity_stats(b, &s.y, s.h))
-        .collect();
-    let (b, eb) = mean_err(&st.iter().map(|x| x.0).collect::<Vec<_>>());
-    let (o, eo) = mean_err(&st.iter().map(|x| x.1).collect::<Vec<_>>());
-    let (r, er) = mean_err(&st.iter().map(|x| x.2).collect::<Vec<_>>());
-    let d = mean_err(&st.iter().map(|x| x.0 - x.1).collect::<Vec<_>>());
-    println!(
-        "identical impurity phi = 0.1: n0/n bulk {b:.4} +- {eb:.4}, near walls {o:.4} +- {eo:.4}, difference {:.4} +- {:.4}; T0/T bulk {r:.4} +- {er:.4}",
-        d.0, d.1
-    );
-    assert!(
-        d.0.abs() < 4.0 * d.1,
-        "segregation of an identical impurity"
-    );
-    assert!((r - 1.0).abs() < 4.0 * er, "T0/T");
+    c.numerics.enskog_proposal = Some(EnskogProposal::Uniform);
+    assert_identical_impurity_uniform(c, particles, blocks, seed, "uniform");
 }
 
 #[test]
