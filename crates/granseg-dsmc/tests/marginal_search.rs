@@ -2,6 +2,8 @@
 //! a mechanically identical impurity (Lambda = 0 exactly), and the issue-4 runs
 //! (ignored, they print the table against the three Sonine levels).
 
+mod common;
+use common::mean_err;
 use granseg_analysis::stats::Estimate;
 use granseg_core::Dimension;
 use granseg_core::Mechanics;
@@ -162,12 +164,7 @@ fn identical_impurities_have_zero_lambda() {
         lam.push(0.5 * (r[0].lambda.value + r[1].lambda.value));
         chi.push(0.5 * (r[0].chi.value + r[1].chi.value));
     }
-    let mean_err = |xs: &[f64]| {
-        let n = xs.len() as f64;
-        let m = xs.iter().sum::<f64>() / n;
-        let v = xs.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
-        (m, (v / n).sqrt())
-    };
+    // mean and standard error of the replica values (independent, as block values)
     let (l, el) = mean_err(&lam);
     let (c, ec) = mean_err(&chi);
     println!(
