@@ -4,6 +4,7 @@
 //! per CPU-second on this problem).
 
 use crate::config::DsmcConfig;
+use crate::schedule::PassStats;
 use crate::{Dsmc, Result};
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
@@ -58,6 +59,20 @@ pub fn run(
     steps: u64,
     seed: u64,
 ) -> Result<BenchResult> {
+    run_detailed(particles, threads, warmup, steps, seed).map(|(r, _)| r)
+}
+
+/// [`run`], and the busy and wall time of the block passes in the timed steps
+/// ([`crate::schedule::PassStats`]): `busy_s / (threads * seconds)` is the
+/// fraction of the threads' time spent working, `busy_s / capacity_s` the same
+/// within the parallel passes only (the rest of a step is serial).
+pub fn run_detailed(
+    particles: u64,
+    threads: usize,
+    warmup: u64,
+    steps: u64,
+    seed: u64,
+) -> Result<(BenchResult, PassStats)> {
     let cfg = fourier_config(particles);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -68,6 +83,7 @@ pub fn run(
     let mut sim = Dsmc::new(&cfg, seed)?;
     pool.install(|| sim.advance(warmup));
     let t0 = sim.totals();
+    let p0 = sim.pass_stats();
     let c0 = cpu_seconds();
     let s0 = thread_cpu_ns();
     let start = Instant::now();
@@ -79,10 +95,15 @@ pub fn run(
     }
     .max(1e-9);
     let t1 = sim.totals();
+    let p1 = sim.pass_stats();
+    let pass = PassStats {
+        busy_s: p1.busy_s - p0.busy_s,
+        capacity_s: p1.capacity_s - p0.capacity_s,
+    };
     let coll = (t1.collisions - t0.collisions) as f64;
     let moves = (t1.moves - t0.moves) as f64;
     let cand = (t1.candidates - t0.candidates) as f64;
-    Ok(BenchResult {
+    let result = BenchResult {
         particles,
         threads,
         steps,
@@ -95,7 +116,8 @@ pub fn run(
         moves_per_cpu_s: moves / cpu,
         acceptance: coll / cand.max(1.0),
         bytes_per_particle: sim.bytes_per_particle(),
-    })
+    };
+    Ok((result, pass))
 }
 
 /// CPU time (user + system) of this process in seconds, from `/proc/self/stat`

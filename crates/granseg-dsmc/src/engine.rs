@@ -18,6 +18,7 @@ use crate::collide::{
 use crate::config::{Derived, DriveKind, DsmcConfig, WallKind, XiSource};
 use crate::error::{DsmcError, Result};
 use crate::particles::{BlockView, Grid, Particles, Wall, split_at_bounds};
+use crate::schedule::{PassStats, run_longest_first};
 use crate::shear_control::{self, ControlSettings, ShearController};
 use crate::sums::{
     self, FieldScale, Sums, add_gas_moments_in, add_imp_moments, gas_stride, imp_stride,
@@ -28,7 +29,6 @@ use granseg_analysis::profile::{BlockProfile, ProfileSeries};
 use granseg_core::rng::stream;
 use rand::RngExt;
 use rand_distr::StandardNormal;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// Cumulative counters of a run.
@@ -135,6 +135,12 @@ pub struct Engine<const D: usize> {
     history: Vec<MonitorRecord>,
     totals: Totals,
     monitor_steps: u64,
+    /// Measured seconds of each cell block's task in the last step: the
+    /// longest-first order of the next step ([`crate::schedule`]); affects
+    /// only which thread runs a block, never the results.
+    block_cost: Vec<f64>,
+    /// Busy and wall time of the block passes (parallel efficiency).
+    pass_stats: PassStats,
 }
 
 const PURPOSE_CELL: u64 = 1;
@@ -177,6 +183,7 @@ impl<const D: usize> Engine<D> {
             ));
         }
         let grid = Grid::new(dv.cells, dv.h, dv.cell_blocks);
+        let grid_blocks = grid.blocks();
         let t_lo = 1.0;
         let t_hi = dv.t_upper;
         let therm =
@@ -306,6 +313,8 @@ impl<const D: usize> Engine<D> {
                 ..Totals::default()
             },
             monitor_steps,
+            block_cost: vec![0.0; grid_blocks],
+            pass_stats: PassStats::default(),
         })
     }
 
@@ -336,6 +345,12 @@ impl<const D: usize> Engine<D> {
     /// Counters.
     pub fn totals(&self) -> Totals {
         self.totals
+    }
+    /// Busy and wall time of the parallel block passes since the start (or
+    /// the restore): `efficiency()` is the fraction of the threads' time spent
+    /// working, the rest is waiting at the end of a step.
+    pub fn pass_stats(&self) -> PassStats {
+        self.pass_stats
     }
     /// Wall speeds `[U-, U+]` (Case II: the current feedback values).
     pub fn wall_speeds(&self) -> [f64; 2] {
@@ -489,9 +504,10 @@ impl<const D: usize> Engine<D> {
         let walls = &self.walls;
         let masses = &self.masses;
         let (seed, next, dt) = (self.seed, self.step + 1, self.dv.dt);
-        let results: Vec<(BlockTotals, u64)> = work
-            .into_par_iter()
-            .map(|mut w| {
+        // blocks longest first from one queue: the order decides only which
+        // thread runs a block (every block writes its own slices and lists)
+        let results: Vec<(BlockTotals, u64)> =
+            run_longest_first(work, &mut self.block_cost, &mut self.pass_stats, |mut w| {
                 let b = w.b as u64;
                 // place the particles that changed cell in the last free flight
                 w.gas.fill();
@@ -507,8 +523,7 @@ impl<const D: usize> Engine<D> {
                     hits += o.flight(grid, dt, walls, masses[k], key);
                 }
                 (tot, hits)
-            })
-            .collect();
+            });
         let mut hits = 0;
         let mut t = BlockTotals::default();
         for (r, h) in results {

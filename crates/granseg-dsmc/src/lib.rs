@@ -34,6 +34,7 @@ pub mod enskog;
 pub mod error;
 pub mod marginal;
 mod particles;
+pub mod schedule;
 pub mod shear_control;
 pub mod sums;
 pub mod units;
@@ -112,6 +113,10 @@ impl Dsmc {
     /// Counters.
     pub fn totals(&self) -> Totals {
         both!(self, e => e.totals())
+    }
+    /// Busy and wall time of the parallel block passes.
+    pub fn pass_stats(&self) -> schedule::PassStats {
+        both!(self, e => e.pass_stats())
     }
     /// Wall speeds `[U-, U+]`.
     pub fn wall_speeds(&self) -> [f64; 2] {

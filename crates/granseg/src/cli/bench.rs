@@ -70,16 +70,21 @@ fn dsmc(a: DsmcArgs) -> anyhow::Result<()> {
         let mut best1 = None;
         for &t in &a.threads {
             let mut rs = Vec::new();
+            let mut busy = Vec::new();
             for r in 0..a.repeats {
-                rs.push(bench::run(n, t, 50, steps, 1 + r as u64).map_err(crate::input_error)?);
+                let (x, e) = bench::run_detailed(n, t, 50, steps, 1 + r as u64)
+                    .map_err(crate::input_error)?;
+                rs.push(x);
+                busy.push(e);
             }
-            let best = rs.iter().cloned().fold(rs[0], |b, r| {
-                if r.collisions_per_s > b.collisions_per_s {
-                    r
+            let ib = (0..rs.len()).fold(0, |b, i| {
+                if rs[i].collisions_per_s > rs[b].collisions_per_s {
+                    i
                 } else {
                     b
                 }
             });
+            let best = rs[ib];
             let worst = rs
                 .iter()
                 .map(|r| r.collisions_per_s)
@@ -100,7 +105,7 @@ fn dsmc(a: DsmcArgs) -> anyhow::Result<()> {
                 println!("{}", serde_json::to_string(&best)?);
             } else {
                 println!(
-                    "N = {n:>8} threads = {t}: collisions/s {:.3e} (spread {:.3e}..{:.3e}), per core {:.3e}, per CPU-s {bcpu:.3e} (worst {wcpu:.3e}); moves/s {:.3e}, per CPU-s {:.3e}; acceptance {:.3}; {:.1} bytes/particle; speed-up vs 1 thread {speedup:.2}",
+                    "N = {n:>8} threads = {t}: collisions/s {:.3e} (spread {:.3e}..{:.3e}), per core {:.3e}, per CPU-s {bcpu:.3e} (worst {wcpu:.3e}); moves/s {:.3e}, per CPU-s {:.3e}; acceptance {:.3}; {:.1} bytes/particle; threads busy {:.1}% of the time ({:.1}% in the parallel passes); speed-up vs 1 thread {speedup:.2}",
                     best.collisions_per_s,
                     worst,
                     best.collisions_per_s,
@@ -108,7 +113,9 @@ fn dsmc(a: DsmcArgs) -> anyhow::Result<()> {
                     best.moves_per_s,
                     best.moves_per_cpu_s,
                     best.acceptance,
-                    best.bytes_per_particle
+                    best.bytes_per_particle,
+                    100.0 * busy[ib].busy_s / (t as f64 * best.seconds),
+                    100.0 * busy[ib].efficiency().unwrap_or(f64::NAN)
                 );
             }
         }
