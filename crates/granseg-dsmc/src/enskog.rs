@@ -399,6 +399,32 @@ pub struct EnskogState {
     pub totals: EnskogTotals,
 }
 
+/// Candidates drawn and pre-tested together (`dsmc_enskog.md` 11.2).
+const BATCH: usize = 16;
+
+/// The velocity-independent draws of one candidate of a batch.
+#[derive(Debug, Clone, Copy, Default)]
+struct Candidate {
+    /// Kind (gas interior, gas boundary, impurity `k` interior/boundary).
+    kind: usize,
+    /// First particle within the kind.
+    li: usize,
+    /// Partner word (low 32 bits: `j`; high 32 bits: the acceptance uniform).
+    r: u64,
+    /// Binned gas boundary candidates: first particle (slot), partner slot
+    /// (`usize::MAX`: none, the candidate is void), partner displacement `u`,
+    /// `y_i`, possible partners `N_j`, bin entry `c * bins + bin`.
+    i: usize,
+    j: usize,
+    u: f64,
+    yi: f64,
+    nj: usize,
+    cb: usize,
+    /// Passed the pre-test (or exceeded `g_max`) on the velocities at the
+    /// start of the batch.
+    pass: bool,
+}
+
 const PURPOSE_CELL: u64 = 1;
 const PURPOSE_INIT: u64 = 7;
 const PURPOSE_PLACE: u64 = 11;
@@ -440,6 +466,79 @@ fn azimuthal_bound(t: f64) -> f64 {
     (t * t * (1.0 - ip2) + ip2).sqrt()
 }
 
+/// `F(A, b) = (1/2pi) Int_0^{2pi} (A - b cos phi)_+ dphi` for `b >= 0`: `A`
+/// if `A >= b`, `0` if `A <= -b`, otherwise `(A (pi - th) + b sin th)/pi` with
+/// `cos th = A/b` (the integrand is positive for `phi` in `(th, 2 pi - th)`).
+/// For `s_y = t`, `A = -t g_y`, `b = sqrt(1 - t^2) |g_perp|` it is the exact
+/// azimuthal mean of `(-s.g)_+` (`dsmc_enskog.md` section 11.3);
+/// `A_+ <= F <= A_+ + b/pi`.
+#[inline]
+fn azimuthal_mean(a: f64, b: f64) -> f64 {
+    if a >= b {
+        return a.max(0.0);
+    }
+    if a <= -b {
+        return 0.0;
+    }
+    let c = a / b;
+    (a * (PI - c.acos()) + b * (1.0 - c * c).max(0.0).sqrt()) * std::f64::consts::FRAC_1_PI
+}
+
+/// Upper bounds of `max_g F/|g|` (the azimuthal mean [`azimuthal_mean`] for
+/// the worst direction of `g`) over intervals of the polar angle `a` of the
+/// contact direction, `t = cos a`, tabulated once: entry `k` bounds `[k da,
+/// (k + 1) da]`, `da = (pi/2)/AZ_TABLE`. With `g_hat = -(sin b cos p0, cos b,
+/// sin b sin p0)`, `F/|g| = G(a, b) = E_phi[(cos a cos b + sin a sin b cos
+/// phi)_+]`, whose partial derivatives in `a` and `b` are at most 1 in size
+/// (the bracket is the dot product of two unit vectors, each moving at unit
+/// speed in its angle; `(.)_+` is 1-Lipschitz). So the largest `G` over the
+/// grid of step `db` in `b` on `[0, pi]` at the two ends of the `a` interval,
+/// plus `da + db`, bounds `G` on the interval; capped by [`azimuthal_bound`]
+/// (`F <= H <= M' |g|`). `dsmc_enskog.md` section 11.3.
+fn azimuthal_table() -> &'static [f64] {
+    static TABLE: std::sync::OnceLock<Vec<f64>> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let nb = 2 * AZ_TABLE;
+        let db = PI / nb as f64;
+        let da = 0.5 * PI / AZ_TABLE as f64;
+        let node: Vec<f64> = (0..=AZ_TABLE)
+            .map(|k| {
+                let a = k as f64 * da;
+                (0..=nb)
+                    .map(|m| {
+                        let b = m as f64 * db;
+                        azimuthal_mean(a.cos() * b.cos(), a.sin() * b.sin())
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        (0..AZ_TABLE)
+            .map(|k| {
+                let m = node[k].max(node[k + 1]) + da + db;
+                m.min(azimuthal_bound((k as f64 * da).cos()))
+            })
+            .collect()
+    })
+}
+
+/// Intervals of the polar angle in [`azimuthal_table`].
+const AZ_TABLE: usize = 1024;
+
+/// An upper bound `M''` of `max_g F/|g|` for `|t|` in `[t0, t1]`, `0 <= t0 <=
+/// t1 <= 1` ([`azimuthal_table`]).
+fn azimuthal_bound_tight(t0: f64, t1: f64) -> f64 {
+    let tab = azimuthal_table();
+    let da = 0.5 * PI / AZ_TABLE as f64;
+    // polar angles acos(t1) <= a <= acos(t0)
+    let k0 = ((t1.min(1.0).acos() / da).floor() as usize).min(AZ_TABLE - 1);
+    let k1 = ((t0.max(0.0).acos() / da).ceil() as usize).clamp(k0 + 1, AZ_TABLE);
+    tab[k0..k1]
+        .iter()
+        .copied()
+        .fold(0.0, f64::max)
+        .min(azimuthal_bound(t1))
+}
+
 /// Proposal of the partner displacement `u = sigma_ij s_y` of the particles of
 /// a cell that are not interior (d = 3; `dsmc_enskog.md` section 9). The range
 /// `[-sigma_ij, sigma_ij]` is cut into bins at the multiples of `dy`: for a
@@ -448,7 +547,7 @@ fn azimuthal_bound(t: f64) -> f64 {
 /// `y - u/2` within `c - (k + 1)/2 - 1 .. c + 1 - k/2 + 1`, whatever `y` in the
 /// cell. The bin's majorant is `N^ chi^ M'(t_max)`: the largest count of the
 /// two partner cells, the largest contact value over the midpoint cells (one
-/// cell of margin each side), and [`azimuthal_bound`] at the largest `|t|` of
+/// cell of margin each side), and [`azimuthal_bound_tight`] over the `|t|` of
 /// the bin. A bin is drawn with probability proportional to
 /// `(width/sigma_ij) N^ chi^ M'` (Walker's alias table per cell), `u`
 /// uniformly inside it.
@@ -459,7 +558,7 @@ struct PartnerBins {
     width: Vec<f64>,
     /// `k` of each bin (partner cells `c - k - 1`, `c - k`).
     k: Vec<i64>,
-    /// [`azimuthal_bound`] at the largest `|t|` of each bin.
+    /// [`azimuthal_bound_tight`] over the `|t|` of each bin.
     mbound: Vec<f64>,
     /// Contact distance `sigma_ij`.
     sigma: f64,
@@ -493,8 +592,14 @@ impl PartnerBins {
             b.lo.push(lo);
             b.width.push(hi - lo);
             b.k.push(k);
-            b.mbound
-                .push(azimuthal_bound(lo.abs().max(hi.abs()) / sigma));
+            let (tl, th) = if lo >= 0.0 {
+                (lo, hi)
+            } else if hi <= 0.0 {
+                (-hi, -lo)
+            } else {
+                (0.0, (-lo).max(hi))
+            };
+            b.mbound.push(azimuthal_bound_tight(tl / sigma, th / sigma));
         }
         b
     }
@@ -643,22 +748,32 @@ fn gas_partner(
 }
 
 /// The d = 3 boundary candidate after its partner is drawn (`dsmc_enskog.md`
-/// section 9): `g = v_i - v_j`, `t = s_y` (the drawn displacement over
-/// `sigma_ij`), `num_chi_nj = chi(mid) N_j`, `x = U den` with `U` uniform and
-/// `den = g_max N^ chi^ M'` of the bin. Accept with `chi N_j H/den` (`x <
-/// chi N_j H`), `H = A_+ + b/pi` (`A = -t g_y`,
-/// `b = sqrt(1-t^2) |g_perp|`), then draw the azimuth `phi` of `s_perp` about
-/// `g_perp` from the envelope `A_+ + b (-cos phi)_+` of `(-s.g)_+ = (A - b cos
-/// phi)_+` (uniform with weight `A_+`, `sin phi` uniform on the left half
-/// circle with weight `b/pi`) and accept with `(A - b cos phi)_+ / envelope`.
-/// The accepted `(t, phi)` then have the rate density `chi N_j (-s.g)_+` of the
-/// Enskog kernel. Returns `h = (s.g) s` if accepted.
+/// sections 9.3 and 11.3): `g = v_i - v_j`, `t = s_y` (the drawn displacement
+/// over `sigma_ij`), `num_chi_nj = chi(mid) N_j`, `x = U den` with `U` uniform
+/// and `den = g_max N^ chi^ M''` of the bin. Accept with `chi N_j F/den` (`x <
+/// chi N_j F`), `F(A, b)` the exact azimuthal mean of `(-s.g)_+ = (A - b cos
+/// phi)_+` ([`azimuthal_mean`], `A = -t g_y`, `b = sqrt(1-t^2) |g_perp|`),
+/// in one of two exact ways. The caller has rejected `x >= sqrt(pre2) |g|`
+/// (the pre-test, `sqrt(pre2) = N_j chi^ M''`). If `chi N_j H` is at most `den`
+/// and `sqrt(pre2) |g|` (`H = A_+ + b/pi >= F`; nearly always, and always
+/// when `M'' = M'`): accept with `chi N_j H/den`, draw the azimuth `phi` of
+/// `s_perp` about `g_perp` from the envelope `A_+ + b (-cos phi)_+` (uniform
+/// with weight `A_+`, `sin phi` uniform on the left half circle with weight
+/// `b/pi`) and accept with `(A - b cos phi)_+ / envelope` (probability `F/H`)
+/// once. Otherwise (`M''` of the bin below `H/|g|`): accept with `chi N_j
+/// F/den` (tested against `A_+ <= F` first, the arc cosine only in between),
+/// then repeat the envelope draw until accepted (density `(A - b cos
+/// phi)_+/(2 pi F)`). Either way the accepted `(t, phi)` have the rate density
+/// `chi N_j (-s.g)_+/den` of the Enskog kernel. Returns `h = (s.g) s` if
+/// accepted.
 #[inline(always)]
 fn boundary_contact(
     g: &[f64; 3],
     t: f64,
     num_chi_nj: f64,
     x: f64,
+    den: f64,
+    pre2: f64,
     rng: &mut Rng,
 ) -> Option<[f64; 3]> {
     let rho = (1.0 - t * t).max(0.0).sqrt();
@@ -670,27 +785,41 @@ fn boundary_contact(
     if x >= num_chi_nj * hh {
         return None;
     }
-    let r = rng.next_u64();
-    let (cphi, sphi) = if half_unit(r >> 32) * hh < ap {
-        loop {
-            let r = rng.next_u64();
-            let x = 2.0 * half_unit(r >> 32) - 1.0;
-            let y = 2.0 * half_unit(r & 0xFFFF_FFFF) - 1.0;
-            let q = x * x + y * y;
-            if q < 1.0 && q > 1e-12 {
-                let inv = 1.0 / q.sqrt();
-                break (x * inv, y * inv);
-            }
-        }
-    } else {
-        let sp = 2.0 * half_unit(r & 0xFFFF_FFFF) - 1.0;
-        (-(1.0 - sp * sp).max(0.0).sqrt(), sp)
-    };
-    let val = a - b * cphi;
-    let env = ap + b * (-cphi).max(0.0);
-    if val <= 0.0 || unit(rng.next_u64()) * env >= val {
+    // chi N_j H <= den and below the pre-test's bound (nearly always): accept
+    // with chi N_j H/den (done), then phi from the envelope in one try, so
+    // F/H; otherwise with chi N_j F/den (A_+ <= F <= H: the arc cosine only in
+    // between), then phi until accepted
+    let nh = num_chi_nj * hh;
+    let once = nh <= den && nh * nh <= pre2 * (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    if !once && x >= num_chi_nj * ap && x >= num_chi_nj * azimuthal_mean(a, b) {
         return None;
     }
+    let (cphi, sphi, val) = loop {
+        let r = rng.next_u64();
+        let (cphi, sphi) = if half_unit(r >> 32) * hh < ap {
+            loop {
+                let r = rng.next_u64();
+                let x = 2.0 * half_unit(r >> 32) - 1.0;
+                let y = 2.0 * half_unit(r & 0xFFFF_FFFF) - 1.0;
+                let q = x * x + y * y;
+                if q < 1.0 && q > 1e-12 {
+                    let inv = 1.0 / q.sqrt();
+                    break (x * inv, y * inv);
+                }
+            }
+        } else {
+            let sp = 2.0 * half_unit(r & 0xFFFF_FFFF) - 1.0;
+            (-(1.0 - sp * sp).max(0.0).sqrt(), sp)
+        };
+        let val = a - b * cphi;
+        let env = ap + b * (-cphi).max(0.0);
+        if val > 0.0 && unit(rng.next_u64()) * env < val {
+            break (cphi, sphi, val);
+        }
+        if once {
+            return None;
+        }
+    };
     // s = (rho (cos phi e1 + sin phi e2), t), e1 = g_perp/|g_perp|, e2 normal to e1 and y
     let (e1x, e1z) = if gp > 0.0 {
         (g[0] / gp, g[2] / gp)
@@ -1452,14 +1581,16 @@ impl<const D: usize> EnskogSlab<D> {
         let smax = self.sigma0.iter().copied().fold(1.0f64, f64::max);
         let ahead = ((smax / dy).ceil() as usize + 1).min(cells);
         let sweep = |ci: usize| if upwards { ci } else { cells - 1 - ci };
-        let mut touched = 0.0;
+        let mut touched_sum = 0.0;
+        let mut batch = [Candidate::default(); BATCH];
+        let mut touched = [0usize; 2 * BATCH];
         for ci in 0..ahead {
-            touched += touch_cell(gy, &gv, gbase, gcount, sweep(ci));
+            touched_sum += touch_cell(gy, &gv, gbase, gcount, sweep(ci));
         }
         for ci in 0..cells {
             let c = sweep(ci);
             if ci + ahead < cells {
-                touched += touch_cell(gy, &gv, gbase, gcount, sweep(ci + ahead));
+                touched_sum += touch_cell(gy, &gv, gbase, gcount, sweep(ci + ahead));
             }
             let rng = &mut rngs[c];
             let (g0, g1) = (gbase[c], gbase[c] + gcount[c] as usize);
@@ -1526,264 +1657,345 @@ impl<const D: usize> EnskogSlab<D> {
                     }
                     Err(_) => mean.round() as u64,
                 };
-                for _ in 0..ncand {
-                    let mut u = unit(rng.next_u64()) * total;
-                    let mut kind = last_kind;
-                    for (q, r) in kinds.iter().enumerate() {
-                        if u < *r {
-                            kind = q;
-                            break;
+                // The candidates in batches of `BATCH` (`dsmc_enskog.md` 11.2):
+                // (1) the velocity-independent draws of every candidate of the
+                // batch (kind, first particle, partner word; for a binned gas
+                // boundary candidate also the bin, `u`, the partner cell and
+                // `j`: positions, counts and tables do not change during the
+                // cell's collisions); (2) for the binned gas boundary
+                // candidates, the pre-test on the velocities at the start of
+                // the batch, without branches; (3) every candidate in order:
+                // a binned gas boundary candidate that failed (2) is rejected
+                // unless its `i` or `j` collided earlier in the batch (then it
+                // is tested again on the current velocities); the others are
+                // tested as before. The decisions are those of the sequential
+                // loop; only the assignment of the random words differs. The
+                // uniform proposal (and d = 2) uses batches of one candidate
+                // (its random words in the order of the sequential loop).
+                let nb_gas = bins_gas.lo.len();
+                let batch_len = if binned { BATCH as u64 } else { 1 };
+                let mut start = 0u64;
+                while start < ncand {
+                    let kb = (ncand - start).min(batch_len) as usize;
+                    start += kb as u64;
+                    for q in 0..kb {
+                        let mut u = unit(rng.next_u64()) * total;
+                        let mut kind = last_kind;
+                        for (qq, r) in kinds.iter().enumerate() {
+                            if u < *r {
+                                kind = qq;
+                                break;
+                            }
+                            u -= r;
                         }
-                        u -= r;
-                    }
-                    // given the kind, u is uniform in [0, kinds[kind]): it also
-                    // draws the first particle, uniformly among the kind's
-                    // kind_n (one random word less per candidate)
-                    let li = ((u * kind_scale[kind]) as i64 as usize)
-                        .min(kind_n[kind].saturating_sub(1));
-                    if kind < 2 {
-                        self.totals.candidates += 1;
+                        // given the kind, u is uniform in [0, kinds[kind]): it also
+                        // draws the first particle, uniformly among the kind's
+                        // kind_n (one random word less per candidate)
+                        let li = ((u * kind_scale[kind]) as i64 as usize)
+                            .min(kind_n[kind].saturating_sub(1));
                         let r = rng.next_u64();
-                        // (i, j, s or h = (s.g) s, s_y, whether s), s the unit
-                        // vector from j to i
-                        let (i, j, hv, sy, is_unit) = if kind == 0 {
-                            // interior: the partner is in c whatever s; draw j,
-                            // accept with |g|/g_max, then s with density ~ |s.g|
-                            let i = g0 + li;
-                            let Some((j, _)) = gas_partner(gbase, gcount, c, Some(i), r) else {
-                                continue;
-                            };
-                            let (vi, vj) = (gv.at(i), gv.at(j));
-                            let mut g = [0.0; D];
-                            let mut g2 = 0.0;
-                            for k in 0..D {
-                                g[k] = vi[k] - vj[k];
-                                g2 += g[k] * g[k];
-                            }
-                            let lim = half_unit(r >> 32) * gm;
-                            if g2 > gm * gm {
-                                self.totals.violations += 1;
-                                viol_g[c] = viol_g[c].max(g2.sqrt());
-                            } else if lim * lim >= g2 {
-                                continue;
-                            }
-                            if binned {
-                                let (hv, sy) = interior_impulse(&g, g2, rng);
-                                (i, j, hv, sy, false)
-                            } else {
-                                let mut s = contact_direction(&g, g2, rng);
-                                for x in s.iter_mut() {
-                                    *x = -*x;
-                                }
-                                (i, j, s, s[1], true)
-                            }
-                        } else if binned {
+                        let bc = &mut batch[q];
+                        bc.kind = kind;
+                        bc.li = li;
+                        bc.r = r;
+                        bc.j = usize::MAX;
+                        bc.pass = false;
+                        if binned && kind == 1 {
                             let i = gsplit + li;
                             let (bin, u) = bins_gas.sample(c, rng.next_u64());
                             let yi = gy[i] as f64;
-                            let Some(cj) = self.cell_at(yi - u) else {
+                            bc.i = i;
+                            bc.u = u;
+                            bc.yi = yi;
+                            bc.cb = c * nb_gas + bin;
+                            if let Some(cj) = self.cell_at(yi - u) {
+                                if let Some((j, nj)) =
+                                    gas_partner(gbase, gcount, cj, (cj == c).then_some(i), r)
+                                {
+                                    bc.j = j;
+                                    bc.nj = nj;
+                                }
+                            } else {
                                 self.totals.beyond_wall += 1;
+                            }
+                        }
+                    }
+                    if binned {
+                        for bc in batch[..kb].iter_mut() {
+                            if bc.j == usize::MAX {
                                 continue;
-                            };
-                            let Some((j, nj)) =
-                                gas_partner(gbase, gcount, cj, (cj == c).then_some(i), r)
-                            else {
-                                continue;
-                            };
-                            let (vi, vj) = (gv.at(i), gv.at(j));
+                            }
+                            let (vi, vj) = (gv.at(bc.i), gv.at(bc.j));
                             let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
                             let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-                            if g2 > gm * gm {
-                                self.totals.violations += 1;
-                                viol_g[c] = viol_g[c].max(g2.sqrt());
-                            }
-                            // pre-test without square roots or the midpoint cell:
-                            // chi(mid) H <= chi^ M' |g|
-                            let cb = c * bins_gas.lo.len() + bin;
-                            let x = half_unit(r >> 32) * bins_gas.major[cb] * gm;
-                            let pre = nj as f64 * bins_gas.chim[cb];
-                            if x * x >= pre * pre * g2 {
-                                continue;
-                            }
-                            let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
-                            let num = chi[cm] * nj as f64;
-                            let Some(h3) = boundary_contact(&g, u, num, x, rng) else {
-                                continue;
-                            };
-                            let mut hv = [0.0; D];
-                            hv[0] = h3[0];
-                            hv[1] = h3[1];
-                            hv[D - 1] = h3[2];
-                            (i, j, hv, u, false)
-                        } else {
-                            let s: [f64; D] = uniform_direction(rng);
-                            let i = gsplit + li;
-                            let yi = gy[i] as f64;
-                            let Some(cj) = self.cell_at(yi - s[1]) else {
-                                self.totals.beyond_wall += 1;
-                                continue;
-                            };
-                            let Some((j, nj)) =
-                                gas_partner(gbase, gcount, cj, (cj == c).then_some(i), r)
-                            else {
-                                continue;
-                            };
-                            let (vi, vj) = (gv.at(i), gv.at(j));
-                            let mut sg = 0.0;
-                            for k in 0..D {
-                                sg += s[k] * (vi[k] - vj[k]);
-                            }
-                            if sg >= 0.0 {
-                                continue;
-                            }
-                            let cm = self.cell_at(yi - 0.5 * s[1]).unwrap_or(c);
-                            let num = chi[cm] * nj as f64;
-                            let den = chimax[c] * nmax[c];
-                            let lim = half_unit(r >> 32) * den * gm;
-                            if -sg > gm {
-                                self.totals.violations += 1;
-                                viol_g[c] = viol_g[c].max(-sg);
-                                if lim >= num * gm {
+                            let x = half_unit(bc.r >> 32) * bins_gas.major[bc.cb] * gm;
+                            let pre = bc.nj as f64 * bins_gas.chim[bc.cb];
+                            bc.pass = (x * x < pre * pre * g2) | (g2 > gm * gm);
+                        }
+                    }
+                    let mut n_touched = 0;
+                    for q in 0..kb {
+                        let (kind, li, r) = (batch[q].kind, batch[q].li, batch[q].r);
+                        if kind < 2 {
+                            self.totals.candidates += 1;
+                            // (i, j, s or h = (s.g) s, s_y, whether s), s the unit
+                            // vector from j to i
+                            let (i, j, hv, sy, is_unit) = if kind == 0 {
+                                // interior: the partner is in c whatever s; draw j,
+                                // accept with |g|/g_max, then s with density ~ |s.g|
+                                let i = g0 + li;
+                                let Some((j, _)) = gas_partner(gbase, gcount, c, Some(i), r) else {
+                                    continue;
+                                };
+                                let (vi, vj) = (gv.at(i), gv.at(j));
+                                let mut g = [0.0; D];
+                                let mut g2 = 0.0;
+                                for k in 0..D {
+                                    g[k] = vi[k] - vj[k];
+                                    g2 += g[k] * g[k];
+                                }
+                                let lim = half_unit(r >> 32) * gm;
+                                if g2 > gm * gm {
+                                    self.totals.violations += 1;
+                                    viol_g[c] = viol_g[c].max(g2.sqrt());
+                                } else if lim * lim >= g2 {
                                     continue;
                                 }
-                            } else if lim >= num * (-sg) {
-                                continue;
-                            }
-                            (i, j, s, s[1], true)
-                        };
-                        let (vi, vj) = (gv.at(i), gv.at(j));
-                        let yi = gy[i] as f64;
-                        let yj = yi - sy;
-                        let (mut a, mut b) = (vi, vj);
-                        dissipated += if is_unit {
-                            collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &hv)
-                        } else {
-                            collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &hv, true)
-                        };
-                        gv.put(i, &a);
-                        gv.put(j, &b);
-                        self.totals.collisions += 1;
-                        rates[c * rs] += 1.0;
-                        if sampling {
-                            let (mut ei, mut ej) = (0.0, 0.0);
-                            for k in 0..D {
-                                ei += a[k] * a[k] - vi[k] * vi[k];
-                                ej += b[k] * b[k] - vj[k] * vj[k];
-                            }
-                            let de = 0.25 * (ei - ej);
-                            let x = [a[1] - vi[1], a[0] - vi[0], de];
-                            add_segment(&mut coll, yj, yi, &x, dy, cells, h, half, periodic);
-                        }
-                    } else {
-                        let k = (kind - 2) / 2;
-                        let interior = (kind - 2).is_multiple_of(2);
-                        self.totals.impurity_candidates += 1;
-                        let (iy, iv, ib, _, i_in) = &mut isets[k];
-                        let (a0, asp) = (ib[c], ib[c] + i_in[c] as usize);
-                        let gmk = self.gmax0[c * ns + k];
-                        let r = rng.next_u64();
-                        let (i, j, hv, is_unit) = if interior {
-                            let i = a0 + li;
-                            let j = g0 + (((r & 0xFFFF_FFFF) * n_c as u64) >> 32) as usize;
-                            let (vi, vj) = (iv.at(i), gv.at(j));
-                            let mut g = [0.0; D];
-                            let mut g2 = 0.0;
-                            for kk in 0..D {
-                                g[kk] = vi[kk] - vj[kk];
-                                g2 += g[kk] * g[kk];
-                            }
-                            let lim = half_unit(r >> 32) * gmk;
-                            if g2 > gmk * gmk {
-                                viol_0[c * ns + k] = viol_0[c * ns + k].max(g2.sqrt());
-                            } else if lim * lim >= g2 {
-                                continue;
-                            }
-                            if binned {
-                                (i, j, interior_impulse(&g, g2, rng).0, false)
+                                if binned {
+                                    let (hv, sy) = interior_impulse(&g, g2, rng);
+                                    (i, j, hv, sy, false)
+                                } else {
+                                    let mut s = contact_direction(&g, g2, rng);
+                                    for x in s.iter_mut() {
+                                        *x = -*x;
+                                    }
+                                    (i, j, s, s[1], true)
+                                }
+                            } else if binned {
+                                let bc = &batch[q];
+                                let (i, j, u, yi, nj, cb) = (bc.i, bc.j, bc.u, bc.yi, bc.nj, bc.cb);
+                                if j == usize::MAX {
+                                    continue;
+                                }
+                                // failed the pre-test (and no violation) on velocities
+                                // that have not changed since
+                                if !bc.pass
+                                    && !touched[..n_touched].iter().any(|&m| m == i || m == j)
+                                {
+                                    continue;
+                                }
+                                let (vi, vj) = (gv.at(i), gv.at(j));
+                                let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
+                                let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+                                if g2 > gm * gm {
+                                    self.totals.violations += 1;
+                                    viol_g[c] = viol_g[c].max(g2.sqrt());
+                                }
+                                // pre-test without square roots or the midpoint cell:
+                                // chi(mid) H <= chi^ M' |g|
+                                let x = half_unit(r >> 32) * bins_gas.major[cb] * gm;
+                                let pre = nj as f64 * bins_gas.chim[cb];
+                                if x * x >= pre * pre * g2 {
+                                    continue;
+                                }
+                                let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
+                                let num = chi[cm] * nj as f64;
+                                let Some(h3) = boundary_contact(
+                                    &g,
+                                    u,
+                                    num,
+                                    x,
+                                    bins_gas.major[cb] * gm,
+                                    pre * pre,
+                                    rng,
+                                ) else {
+                                    continue;
+                                };
+                                let mut hv = [0.0; D];
+                                hv[0] = h3[0];
+                                hv[1] = h3[1];
+                                hv[D - 1] = h3[2];
+                                (i, j, hv, u, false)
                             } else {
-                                let mut s = contact_direction(&g, g2, rng);
-                                for x in s.iter_mut() {
-                                    *x = -*x;
+                                let s: [f64; D] = uniform_direction(rng);
+                                let i = gsplit + li;
+                                let yi = gy[i] as f64;
+                                let Some(cj) = self.cell_at(yi - s[1]) else {
+                                    self.totals.beyond_wall += 1;
+                                    continue;
+                                };
+                                let Some((j, nj)) =
+                                    gas_partner(gbase, gcount, cj, (cj == c).then_some(i), r)
+                                else {
+                                    continue;
+                                };
+                                let (vi, vj) = (gv.at(i), gv.at(j));
+                                let mut sg = 0.0;
+                                for k in 0..D {
+                                    sg += s[k] * (vi[k] - vj[k]);
+                                }
+                                if sg >= 0.0 {
+                                    continue;
+                                }
+                                let cm = self.cell_at(yi - 0.5 * s[1]).unwrap_or(c);
+                                let num = chi[cm] * nj as f64;
+                                let den = chimax[c] * nmax[c];
+                                let lim = half_unit(r >> 32) * den * gm;
+                                if -sg > gm {
+                                    self.totals.violations += 1;
+                                    viol_g[c] = viol_g[c].max(-sg);
+                                    if lim >= num * gm {
+                                        continue;
+                                    }
+                                } else if lim >= num * (-sg) {
+                                    continue;
+                                }
+                                (i, j, s, s[1], true)
+                            };
+                            let (vi, vj) = (gv.at(i), gv.at(j));
+                            let yi = gy[i] as f64;
+                            let yj = yi - sy;
+                            let (mut a, mut b) = (vi, vj);
+                            dissipated += if is_unit {
+                                collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &hv)
+                            } else {
+                                collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &hv, true)
+                            };
+                            gv.put(i, &a);
+                            gv.put(j, &b);
+                            touched[n_touched] = i;
+                            touched[n_touched + 1] = j;
+                            n_touched += 2;
+                            self.totals.collisions += 1;
+                            rates[c * rs] += 1.0;
+                            if sampling {
+                                let (mut ei, mut ej) = (0.0, 0.0);
+                                for k in 0..D {
+                                    ei += a[k] * a[k] - vi[k] * vi[k];
+                                    ej += b[k] * b[k] - vj[k] * vj[k];
+                                }
+                                let de = 0.25 * (ei - ej);
+                                let x = [a[1] - vi[1], a[0] - vi[0], de];
+                                add_segment(&mut coll, yj, yi, &x, dy, cells, h, half, periodic);
+                            }
+                        } else {
+                            let k = (kind - 2) / 2;
+                            let interior = (kind - 2).is_multiple_of(2);
+                            self.totals.impurity_candidates += 1;
+                            let (iy, iv, ib, _, i_in) = &mut isets[k];
+                            let (a0, asp) = (ib[c], ib[c] + i_in[c] as usize);
+                            let gmk = self.gmax0[c * ns + k];
+                            let (i, j, hv, is_unit) = if interior {
+                                let i = a0 + li;
+                                let j = g0 + (((r & 0xFFFF_FFFF) * n_c as u64) >> 32) as usize;
+                                let (vi, vj) = (iv.at(i), gv.at(j));
+                                let mut g = [0.0; D];
+                                let mut g2 = 0.0;
+                                for kk in 0..D {
+                                    g[kk] = vi[kk] - vj[kk];
+                                    g2 += g[kk] * g[kk];
+                                }
+                                let lim = half_unit(r >> 32) * gmk;
+                                if g2 > gmk * gmk {
+                                    viol_0[c * ns + k] = viol_0[c * ns + k].max(g2.sqrt());
+                                } else if lim * lim >= g2 {
+                                    continue;
+                                }
+                                if binned {
+                                    (i, j, interior_impulse(&g, g2, rng).0, false)
+                                } else {
+                                    let mut s = contact_direction(&g, g2, rng);
+                                    for x in s.iter_mut() {
+                                        *x = -*x;
+                                    }
+                                    (i, j, s, true)
+                                }
+                            } else if binned {
+                                let i = asp + li;
+                                let bk = &bins_imp[k];
+                                let (bin, u) = bk.sample(c, rng.next_u64());
+                                let yi = iy[i] as f64;
+                                let Some(cj) = self.cell_at(yi - u) else {
+                                    continue;
+                                };
+                                let Some((j, nj)) = gas_partner(gbase, gcount, cj, None, r) else {
+                                    continue;
+                                };
+                                let (vi, vj) = (iv.at(i), gv.at(j));
+                                let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
+                                let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+                                if g2 > gmk * gmk {
+                                    viol_0[c * ns + k] = viol_0[c * ns + k].max(g2.sqrt());
+                                }
+                                let cb = c * bk.lo.len() + bin;
+                                let x = half_unit(r >> 32) * bk.major[cb] * gmk;
+                                let pre = nj as f64 * bk.chim[cb];
+                                if x * x >= pre * pre * g2 {
+                                    continue;
+                                }
+                                let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
+                                let num = chi0[cm * ns + k] * nj as f64;
+                                let Some(h3) = boundary_contact(
+                                    &g,
+                                    u / bk.sigma,
+                                    num,
+                                    x,
+                                    bk.major[cb] * gmk,
+                                    pre * pre,
+                                    rng,
+                                ) else {
+                                    continue;
+                                };
+                                let mut hv = [0.0; D];
+                                hv[0] = h3[0];
+                                hv[1] = h3[1];
+                                hv[D - 1] = h3[2];
+                                (i, j, hv, false)
+                            } else {
+                                let s: [f64; D] = uniform_direction(rng);
+                                let i = asp + li;
+                                let yi = iy[i] as f64;
+                                let sk = self.sigma0[k];
+                                let Some(cj) = self.cell_at(yi - sk * s[1]) else {
+                                    continue;
+                                };
+                                let Some((j, nj)) = gas_partner(gbase, gcount, cj, None, r) else {
+                                    continue;
+                                };
+                                let (vi, vj) = (iv.at(i), gv.at(j));
+                                let mut sg = 0.0;
+                                for kk in 0..D {
+                                    sg += s[kk] * (vi[kk] - vj[kk]);
+                                }
+                                if sg >= 0.0 {
+                                    continue;
+                                }
+                                let cm = self.cell_at(yi - 0.5 * sk * s[1]).unwrap_or(c);
+                                let num = chi0[cm * ns + k] * nj as f64;
+                                let den = chimax0[c * ns + k] * nmax0[c * ns + k];
+                                let lim = half_unit(r >> 32) * den * gmk;
+                                if -sg > gmk {
+                                    viol_0[c * ns + k] = viol_0[c * ns + k].max(-sg);
+                                    if lim >= num * gmk {
+                                        continue;
+                                    }
+                                } else if lim >= num * (-sg) {
+                                    continue;
                                 }
                                 (i, j, s, true)
-                            }
-                        } else if binned {
-                            let i = asp + li;
-                            let bk = &bins_imp[k];
-                            let (bin, u) = bk.sample(c, rng.next_u64());
-                            let yi = iy[i] as f64;
-                            let Some(cj) = self.cell_at(yi - u) else {
-                                continue;
                             };
-                            let Some((j, nj)) = gas_partner(gbase, gcount, cj, None, r) else {
-                                continue;
+                            let mut a = iv.at(i);
+                            let mut b = gv.at(j);
+                            let sp = &self.species[k];
+                            rates[c * rs + 4 + 3 * k] += if is_unit {
+                                collide_test_particle(&mut a, &b, sp.mass, 1.0, sp.alpha0, &hv)
+                            } else {
+                                collide_pair_h(&mut a, &mut b, sp.mass, 1.0, sp.alpha0, &hv, false)
                             };
-                            let (vi, vj) = (iv.at(i), gv.at(j));
-                            let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
-                            let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-                            if g2 > gmk * gmk {
-                                viol_0[c * ns + k] = viol_0[c * ns + k].max(g2.sqrt());
-                            }
-                            let cb = c * bk.lo.len() + bin;
-                            let x = half_unit(r >> 32) * bk.major[cb] * gmk;
-                            let pre = nj as f64 * bk.chim[cb];
-                            if x * x >= pre * pre * g2 {
-                                continue;
-                            }
-                            let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
-                            let num = chi0[cm * ns + k] * nj as f64;
-                            let Some(h3) = boundary_contact(&g, u / bk.sigma, num, x, rng) else {
-                                continue;
-                            };
-                            let mut hv = [0.0; D];
-                            hv[0] = h3[0];
-                            hv[1] = h3[1];
-                            hv[D - 1] = h3[2];
-                            (i, j, hv, false)
-                        } else {
-                            let s: [f64; D] = uniform_direction(rng);
-                            let i = asp + li;
-                            let yi = iy[i] as f64;
-                            let sk = self.sigma0[k];
-                            let Some(cj) = self.cell_at(yi - sk * s[1]) else {
-                                continue;
-                            };
-                            let Some((j, nj)) = gas_partner(gbase, gcount, cj, None, r) else {
-                                continue;
-                            };
-                            let (vi, vj) = (iv.at(i), gv.at(j));
-                            let mut sg = 0.0;
-                            for kk in 0..D {
-                                sg += s[kk] * (vi[kk] - vj[kk]);
-                            }
-                            if sg >= 0.0 {
-                                continue;
-                            }
-                            let cm = self.cell_at(yi - 0.5 * sk * s[1]).unwrap_or(c);
-                            let num = chi0[cm * ns + k] * nj as f64;
-                            let den = chimax0[c * ns + k] * nmax0[c * ns + k];
-                            let lim = half_unit(r >> 32) * den * gmk;
-                            if -sg > gmk {
-                                viol_0[c * ns + k] = viol_0[c * ns + k].max(-sg);
-                                if lim >= num * gmk {
-                                    continue;
-                                }
-                            } else if lim >= num * (-sg) {
-                                continue;
-                            }
-                            (i, j, s, true)
-                        };
-                        let mut a = iv.at(i);
-                        let mut b = gv.at(j);
-                        let sp = &self.species[k];
-                        rates[c * rs + 4 + 3 * k] += if is_unit {
-                            collide_test_particle(&mut a, &b, sp.mass, 1.0, sp.alpha0, &hv)
-                        } else {
-                            collide_pair_h(&mut a, &mut b, sp.mass, 1.0, sp.alpha0, &hv, false)
-                        };
-                        iv.put(i, &a);
-                        self.totals.impurity_collisions += 1;
-                        rates[c * rs + 3 + 3 * k] += 1.0;
+                            iv.put(i, &a);
+                            self.totals.impurity_collisions += 1;
+                            rates[c * rs + 3 + 3 * k] += 1.0;
+                        }
                     }
                 }
             }
@@ -1815,7 +2027,7 @@ impl<const D: usize> EnskogSlab<D> {
                 add_moments(&mut self.sampler, gas, imp);
             }
         }
-        std::hint::black_box(touched);
+        std::hint::black_box(touched_sum);
         self.coll = coll;
         self.bins_gas = bins_gas;
         self.bins_imp = bins_imp;
@@ -2239,5 +2451,69 @@ impl EnskogRun {
             2 => Ok(EnskogRun::Disks(EnskogSlab::from_state(st)?)),
             _ => Ok(EnskogRun::Spheres(EnskogSlab::from_state(st)?)),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// [`azimuthal_mean`] against the midpoint rule of `(A - b cos phi)_+`
+    /// (an independent quadrature), and its squeeze `A_+ <= F <= A_+ + b/pi`.
+    #[test]
+    fn azimuthal_mean_is_the_mean_over_the_azimuth() {
+        let n = 200_000;
+        for &(a, b) in &[
+            (0.3, 1.0),
+            (-0.3, 1.0),
+            (0.0, 2.0),
+            (-0.999, 1.0),
+            (0.999, 1.0),
+            (1.5, 1.0),
+            (-1.5, 1.0),
+            (0.7, 0.0),
+            (-0.2, 0.0),
+        ] {
+            let q: f64 = (0..n)
+                .map(|k| {
+                    let phi = 2.0 * PI * (k as f64 + 0.5) / n as f64;
+                    (a - b * phi.cos()).max(0.0)
+                })
+                .sum::<f64>()
+                / n as f64;
+            let f = azimuthal_mean(a, b);
+            assert!((f - q).abs() < 1e-9, "a = {a}, b = {b}: {f} against {q}");
+            let ap = f64::max(a, 0.0);
+            assert!(f >= ap - 1e-15 && f <= ap + b / PI + 1e-15);
+        }
+    }
+
+    /// The tabulated `M''` bounds the azimuthal mean for every direction of
+    /// `g` (random directions and `|t|`, the exact [`azimuthal_mean`]), stays
+    /// below `M'`, and is tighter than `M'` on average (`dsmc_enskog.md`
+    /// 11.3: mean over `t` 0.554 against 0.597, plus the grid margin).
+    #[test]
+    fn tight_azimuthal_bound_bounds_the_azimuthal_mean() {
+        let mut rng = stream(5, 0, 0, 0);
+        for _ in 0..200_000 {
+            let t0 = unit(rng.next_u64());
+            let t1 = (t0 + 0.05 * unit(rng.next_u64())).min(1.0);
+            let t = t0 + (t1 - t0) * unit(rng.next_u64());
+            let g: [f64; 3] = uniform_direction(&mut rng);
+            let (a, b) = (
+                -t * g[1],
+                (1.0 - t * t).sqrt() * (g[0] * g[0] + g[2] * g[2]).sqrt(),
+            );
+            let m = azimuthal_bound_tight(t0, t1);
+            assert!(azimuthal_mean(a, b) <= m, "t = {t} in [{t0}, {t1}]");
+            assert!(m <= azimuthal_bound(t1) + 1e-15);
+        }
+        let n = 1000;
+        let mean: f64 = (0..n)
+            .map(|k| azimuthal_bound_tight(k as f64 / n as f64, (k + 1) as f64 / n as f64))
+            .sum::<f64>()
+            / n as f64;
+        println!("mean M'' over t: {mean}");
+        assert!(mean < 0.565 && mean > 0.553, "mean M'' = {mean}");
     }
 }
