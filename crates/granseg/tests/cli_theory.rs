@@ -541,9 +541,38 @@ fn arbitrary_sonine_order_reproduces_the_closed_form_levels() {
         &["--order", "integers"],
     );
     assert_input_error(
-        &["theory", "marginal", "--order", "3", "--phi", "0.1"],
-        &["--order", "dilute"],
+        &[
+            "theory", "marginal", "--order", "3", "--phi", "0.1", "--dim", "2",
+        ],
+        &["--order", "d = 2", "spheres"],
     );
+    // Enskog (phi > 0, spheres): N = 1 and 2 are the closed-form first and second levels
+    let dense = [
+        "--format",
+        "json",
+        "--phi",
+        "0.1",
+        "--alpha",
+        "0.8",
+        "--mu",
+        "0.86,1.86",
+    ];
+    let e_order = json(&granseg(
+        &[&["theory", "lambda-factor", "--order", "1,2"], &dense[..]].concat(),
+    ));
+    let e_level = json(&granseg(
+        &[&["theory", "lambda-factor", "--sonine", "all"], &dense[..]].concat(),
+    ));
+    assert_eq!(e_order.len(), 2);
+    for (a, b) in e_order.iter().zip(&e_level) {
+        for (n, l) in [
+            ("Lambda_N1", "Lambda_first"),
+            ("Lambda_N2", "Lambda_second"),
+        ] {
+            let (x, y) = (a[n].as_f64().unwrap(), b[l].as_f64().unwrap());
+            assert!((x - y).abs() < 1e-9, "phi = 0.1, {n}: {x} vs {l}: {y}");
+        }
+    }
     assert_input_error(
         &["theory", "diffusion", "--order", "3", "--sonine", "first"],
         &["--sonine"],

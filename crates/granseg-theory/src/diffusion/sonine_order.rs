@@ -41,9 +41,9 @@ use super::TracerDiffusion;
 pub const MIN_ORDER: usize = 1;
 /// Highest supported Sonine order `N`.
 pub const MAX_ORDER: usize = 10;
-const MAXP: usize = MAX_ORDER + 1;
+pub(crate) const MAXP: usize = MAX_ORDER + 1;
 
-fn check_order(order: usize) -> Result<()> {
+pub(crate) fn check_order(order: usize) -> Result<()> {
     if (MIN_ORDER..=MAX_ORDER).contains(&order) {
         Ok(())
     } else {
@@ -106,7 +106,7 @@ fn gauss_laguerre(n: usize, alpha: f64) -> (Vec<f64>, Vec<f64>) {
 
 /// Gauss-Hermite rule for the standard normal, `E[f(z)]`, `z ~ N(0, 1)`, `n` nodes (Newton on
 /// the orthonormal recurrence, Numerical Recipes initial guesses). Nodes in increasing order.
-fn gauss_hermite_normal(n: usize) -> (Vec<f64>, Vec<f64>) {
+pub(crate) fn gauss_hermite_normal(n: usize) -> (Vec<f64>, Vec<f64>) {
     let pim4 = std::f64::consts::PI.powf(-0.25);
     let nf = n as f64;
     let mut x = vec![0.0; n];
@@ -160,7 +160,7 @@ fn gauss_hermite_normal(n: usize) -> (Vec<f64>, Vec<f64>) {
 /// Sonine polynomials `S_0^(m)(y) .. S_(n-1)^(m)(y)` (generalised Laguerre `L_k^(m)`) by the
 /// recurrence `(k+1) S_(k+1) = (2k+1+m-y) S_k - (k+m) S_(k-1)`.
 #[inline]
-fn sonine_all(m: f64, y: f64, n: usize, out: &mut [f64; MAXP + 2]) {
+pub(crate) fn sonine_all(m: f64, y: f64, n: usize, out: &mut [f64; MAXP + 2]) {
     out[0] = 1.0;
     if n > 1 {
         out[1] = 1.0 + m - y;

@@ -249,8 +249,9 @@ pub struct DiffusionFlags {
     pub sonine: SonineArg,
     /// Galerkin Sonine orders N (integers 1 to 10, e.g. `4` or `1,2,4,6`) instead of the
     /// --sonine levels: the NS solution on the Sonine polynomials up to order N, collision
-    /// elements by exact Gauss cubature (N = 1 equals `first`, N = 2 `second`); dilute gas
-    /// only. Columns end in _N1, _N2, ... Cost per value: ~12 ms at N = 4, ~0.1 s at N = 6.
+    /// elements by exact Gauss cubature (N = 1 equals `first`, N = 2 `second`); dilute gas,
+    /// and Enskog (phi > 0) for spheres. Columns end in _N1, _N2, ... Cost per value: dilute
+    /// ~12 ms at N = 4, ~0.1 s at N = 6; Enskog ~0.1 s at N = 2, ~1 s at N = 6.
     #[arg(long, value_name = "LIST", conflicts_with = "sonine")]
     pub order: Option<String>,
     /// Use these temperature ratios chi = T0/T instead of the case's (list or range;
@@ -293,8 +294,9 @@ pub struct MarginalFlags {
     pub sonine: SonineArg,
     /// Galerkin Sonine orders N (integers 1 to 10, e.g. `4` or `1,2,4,6`) instead of the
     /// --sonine levels: the NS solution on the Sonine polynomials up to order N, collision
-    /// elements by exact Gauss cubature (N = 1 equals `first`, N = 2 `second`); dilute gas
-    /// only. Columns end in _N1, _N2, ... Cost per value: ~12 ms at N = 4, ~0.1 s at N = 6.
+    /// elements by exact Gauss cubature (N = 1 equals `first`, N = 2 `second`); dilute gas,
+    /// and Enskog (phi > 0) for spheres. Columns end in _N1, _N2, ... Cost per value: dilute
+    /// ~12 ms at N = 4, ~0.1 s at N = 6; Enskog ~0.1 s at N = 2, ~1 s at N = 6.
     #[arg(long, value_name = "LIST", conflicts_with = "sonine")]
     pub order: Option<String>,
     /// Solid volume fraction phi: 0 = dilute (Boltzmann); phi > 0 = Enskog, Case I only

@@ -53,6 +53,7 @@
 #![allow(clippy::needless_range_loop)] // index-heavy small linear algebra
 
 pub mod elements;
+pub mod sonine_order;
 mod temperature;
 
 pub use temperature::{
@@ -249,7 +250,7 @@ fn effective(d: Dimension, e: &CollisionElements, aw: f64, a2: f64, a0: f64, ag:
 }
 
 /// Solve the small dense system `m a = r` (Gaussian elimination with partial pivoting).
-fn solve(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
+pub(crate) fn solve(mut m: Vec<Vec<f64>>, mut r: Vec<f64>) -> Option<Vec<f64>> {
     let n = r.len();
     for c in 0..n {
         let p = (c..n).max_by(|&a, &b| m[a][c].abs().total_cmp(&m[b][c].abs()))?;
@@ -568,11 +569,28 @@ pub fn diffusion_coefficients_with_ratio(
     cumulants: CumulantCorrection,
 ) -> Result<EnskogTracerDiffusion> {
     let sol = first_order_solution(mech, phi, ratio, level, cumulants)?;
+    let j = sol.mass_flux;
+    coefficients_from_mass_flux(mech, phi, &sol, ratio, j)
+}
+
+/// The reduced coefficients `D0*`, `D_p*`, `D_T*` and `Lambda = D_T*/D0*` from the raw
+/// mass-flux coefficients `(J_n0, J_n, J_T)` of a first-order solution (the closed-form levels
+/// or [`sonine_order`]): `grad ln n = r (grad ln p - grad ln T)`, `r = p*/(p* + phi dp*/dphi)`,
+/// `D0* = -nu J_n0/mu`, `D_p* = -nu r (J_n0 + J_n)/mu`, `D_T* = -nu (J_T - r (J_n0 + J_n))/mu`,
+/// `nu = n p*/eta0`. `sol` supplies the state (contact values, EOS, cumulants).
+///
+/// Errors: a non-finite `Lambda` ([`TheoryError::NoSolution`]).
+pub(crate) fn coefficients_from_mass_flux(
+    mech: &Mechanics,
+    phi: f64,
+    sol: &FirstOrderSolution,
+    ratio: TemperatureRatio,
+    mass_flux: [f64; 3],
+) -> Result<EnskogTracerDiffusion> {
     let d = mech.d;
     let imp = mech.impurity;
     let ds = &sol.gas;
-    let [j_n0, j_n, j_t] = sol.mass_flux;
-    // grad ln n = r (grad ln p - grad ln T), r = p*/(p* + phi dp*/dphi)
+    let [j_n0, j_n, j_t] = mass_flux;
     let r = ds.p_star / (ds.p_star + ds.phi_dp_star);
     let nu = number_density(d, phi) * ds.p_star / eta0(d, 1.0, 1.0, 1.0);
     let d0 = -nu * j_n0 / imp.mu;
@@ -583,7 +601,7 @@ pub fn diffusion_coefficients_with_ratio(
         ratio,
         a2: sol.a2,
         a0: sol.a0,
-        mass_flux: [j_n0, j_n, j_t],
+        mass_flux,
         d0,
         dp,
         dt,
@@ -669,6 +687,24 @@ pub fn marginal_mass_ratios(
     search: MarginalSearch,
 ) -> Result<Vec<f64>> {
     let level: EnskogSonine = level.into();
+    mass_ratio_roots(d, alpha, alpha0, omega, phi, search, &|m: &Mechanics| {
+        thermal_diffusion_factor(m, phi, level, cumulants)
+    })
+}
+
+/// The roots in `mu` of `lambda(mechanics)` at `(d, alpha, alpha0, omega, phi)`: the scan and
+/// Brent refinement described at [`marginal_mass_ratios`] (points where `lambda` fails are
+/// skipped). Shared by the closed-form levels and [`sonine_order`].
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn mass_ratio_roots(
+    d: Dimension,
+    alpha: f64,
+    alpha0: f64,
+    omega: f64,
+    phi: f64,
+    search: MarginalSearch,
+    lambda: &dyn Fn(&Mechanics) -> Result<f64>,
+) -> Result<Vec<f64>> {
     Mechanics::new(d.get(), alpha, alpha0, 1.0, omega)?;
     crate::gas::contact::check_volume_fraction(d, phi)?;
     if !(search.mu_min > 0.0 && search.mu_max > search.mu_min && search.mu_max.is_finite()) {
@@ -692,7 +728,7 @@ pub fn marginal_mass_ratios(
                 alpha0,
             },
         };
-        thermal_diffusion_factor(&mech, phi, level, cumulants).unwrap_or(f64::NAN)
+        lambda(&mech).unwrap_or(f64::NAN)
     };
     let (l0, l1) = (search.mu_min.ln(), search.mu_max.ln());
     let brackets = sign_changes(lam, l0, l1, search.scan_points, false);

@@ -20,8 +20,9 @@ pub enum Level {
     Modified,
     /// Second Sonine.
     Second,
-    /// Galerkin solution on the Sonine polynomials up to order `N` (elements by exact
-    /// cubature, [`sonine_order`]; `N = 1` is `First`, `N = 2` is `Second`); dilute only.
+    /// Galerkin solution on the Sonine polynomials up to order `N` (elements by cubature;
+    /// dilute [`sonine_order`], Enskog spheres [`enskog::sonine_order`]; `N = 1` is `First`,
+    /// `N = 2` is `Second`).
     Order(usize),
 }
 
@@ -144,13 +145,6 @@ fn options(level: Level) -> Result<TracerOptions, usize> {
     }))
 }
 
-fn order_dilute_only(n: usize) -> String {
-    format!(
-        "Sonine order N = {n} (--order) is implemented for the dilute gas only (phi = 0); \
-         the Enskog theory has the levels first, modified and second (--sonine)"
-    )
-}
-
 /// The reduced tracer diffusion coefficients `(D0*, D_p*, D_T*)` at temperature ratio `chi`
 /// ([`diffusion::tracer_diffusion`]; [`sonine_order::tracer_diffusion`] at an order `N`).
 pub fn diffusion(m: &Mechanics, chi: f64, level: Level) -> R<[f64; 3]> {
@@ -163,14 +157,13 @@ pub fn diffusion(m: &Mechanics, chi: f64, level: Level) -> R<[f64; 3]> {
 }
 
 /// Enskog (`phi > 0`) Case I tracer diffusion `(D0*, Dp*, DT*, Lambda)` with `chi_I(phi)`
-/// ([`enskog::diffusion_coefficients`]).
+/// ([`enskog::diffusion_coefficients`]; [`enskog::sonine_order::diffusion_coefficients`] at an
+/// order `N`, spheres).
 pub fn diffusion_dense(m: &Mechanics, phi: f64, level: Level) -> R<[f64; 4]> {
-    let t = enskog::diffusion_coefficients(
-        m,
-        phi,
-        options(level).map_err(order_dilute_only)?.sonine,
-        CumulantCorrection::FirstSonine,
-    )
+    let t = match options(level) {
+        Ok(o) => enskog::diffusion_coefficients(m, phi, o.sonine, CumulantCorrection::FirstSonine),
+        Err(n) => enskog::sonine_order::diffusion_coefficients(m, phi, n),
+    }
     .map_err(s)?;
     Ok([t.d0, t.dp, t.dt, t.lambda])
 }
@@ -204,7 +197,6 @@ pub fn marginal(
         if source != ChiSource::I {
             return Err(dilute_only(source.name()));
         }
-        let sonine = options(level).map_err(order_dilute_only)?.sonine;
         let search = enskog::MarginalSearch {
             mu_min: diffusion::MU_MIN,
             mu_max: diffusion::MU_MAX,
@@ -213,16 +205,21 @@ pub fn marginal(
         return omegas
             .iter()
             .map(|&omega| {
-                enskog::marginal_mass_ratios(
-                    d,
-                    alpha,
-                    alpha0,
-                    omega,
-                    phi,
-                    sonine,
-                    CumulantCorrection::FirstSonine,
-                    search,
-                )
+                match options(level) {
+                    Ok(o) => enskog::marginal_mass_ratios(
+                        d,
+                        alpha,
+                        alpha0,
+                        omega,
+                        phi,
+                        o.sonine,
+                        CumulantCorrection::FirstSonine,
+                        search,
+                    ),
+                    Err(n) => enskog::sonine_order::marginal_mass_ratios(
+                        alpha, alpha0, omega, phi, n, search,
+                    ),
+                }
                 .map(|mus| (omega, mus))
                 .map_err(s)
             })

@@ -270,13 +270,19 @@ impl std::fmt::Display for MechAt<'_> {
 }
 
 /// The Sonine levels of a `--sonine` flag.
-/// `--order` with `--phi > 0` is an input error: the arbitrary-order solver is dilute only.
-fn no_order_with_phi(order: &Option<String>, phis: &[f64]) -> anyhow::Result<()> {
-    if let (Some(o), true) = (order, phis.iter().any(|&p| p > 0.0)) {
+/// `--order` with `--phi > 0` for disks is an input error: the arbitrary-order Enskog solution
+/// is written for spheres (`diffusion::enskog::sonine_order`).
+fn no_order_with_phi_for_disks(
+    order: &Option<String>,
+    phis: &[f64],
+    dims: &[granseg_core::Dimension],
+) -> anyhow::Result<()> {
+    let disks = dims.contains(&granseg_core::Dimension::Two);
+    if let (Some(o), true, true) = (order, phis.iter().any(|&p| p > 0.0), disks) {
         return Err(input_error(format!(
-            "invalid --order {o} with --phi > 0: the arbitrary-order Sonine solution is \
-             implemented for the dilute gas only (phi = 0); the Enskog theory has the levels \
-             first, modified and second (--sonine)"
+            "invalid --order {o} with --phi > 0 and d = 2: the arbitrary-order Enskog solution \
+             is implemented for spheres (d = 3); disks at phi > 0 have the levels first, \
+             modified and second (--sonine)"
         )));
     }
     Ok(())
@@ -507,7 +513,7 @@ fn tracer_table(
     let phis = phi_list(&a.phi, &dims_of(&points)).map_err(input_error)?;
     let n_chi = given.as_ref().map_or(3, Vec::len);
     check_product_size(&[points.len(), phis.len(), n_chi]).map_err(input_error)?;
-    no_order_with_phi(&a.order, &phis)?;
+    no_order_with_phi_for_disks(&a.order, &phis, &dims_of(&points))?;
     if given.is_some() && phis.iter().any(|&p| p > 0.0) {
         return Err(input_error(
             "invalid --chi with --phi > 0: a given temperature ratio is supported for the \
@@ -581,7 +587,7 @@ pub fn marginal(a: &MarginalFlags) -> anyhow::Result<Table> {
     };
     let lv = levels(a.sonine, &a.order)?;
     let phis = phi_list(&a.phi, &dims_of(&bases)).map_err(input_error)?;
-    no_order_with_phi(&a.order, &phis)?;
+    no_order_with_phi_for_disks(&a.order, &phis, &dims_of(&bases))?;
     check_product_size(&[bases.len(), phis.len(), omegas.len(), 3]).map_err(input_error)?;
     let cols = [
         "d", "alpha", "alpha0", "phi", "case", "sonine", "omega", "root", "mu",
