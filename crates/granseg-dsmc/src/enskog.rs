@@ -420,9 +420,6 @@ struct Candidate {
     yi: f64,
     nj: usize,
     cb: usize,
-    /// Passed the pre-test (or exceeded `g_max`) on the velocities at the
-    /// start of the batch.
-    pass: bool,
 }
 
 const PURPOSE_CELL: u64 = 1;
@@ -1583,7 +1580,6 @@ impl<const D: usize> EnskogSlab<D> {
         let sweep = |ci: usize| if upwards { ci } else { cells - 1 - ci };
         let mut touched_sum = 0.0;
         let mut batch = [Candidate::default(); BATCH];
-        let mut touched = [0usize; 2 * BATCH];
         for ci in 0..ahead {
             touched_sum += touch_cell(gy, &gv, gbase, gcount, sweep(ci));
         }
@@ -1678,6 +1674,8 @@ impl<const D: usize> EnskogSlab<D> {
                 while start < ncand {
                     let kb = (ncand - start).min(batch_len) as usize;
                     start += kb as u64;
+                    // candidates to test in phase (3), one bit each
+                    let mut todo = 0u32;
                     for q in 0..kb {
                         let mut u = unit(rng.next_u64()) * total;
                         let mut kind = last_kind;
@@ -1699,8 +1697,12 @@ impl<const D: usize> EnskogSlab<D> {
                         bc.li = li;
                         bc.r = r;
                         bc.j = usize::MAX;
-                        bc.pass = false;
-                        if binned && kind == 1 {
+                        if kind < 2 {
+                            self.totals.candidates += 1;
+                        }
+                        if !(binned && kind == 1) {
+                            todo |= 1 << q;
+                        } else {
                             let i = gsplit + li;
                             let (bin, u) = bins_gas.sample(c, rng.next_u64());
                             let yi = gy[i] as f64;
@@ -1721,7 +1723,7 @@ impl<const D: usize> EnskogSlab<D> {
                         }
                     }
                     if binned {
-                        for bc in batch[..kb].iter_mut() {
+                        for (q, bc) in batch[..kb].iter().enumerate() {
                             if bc.j == usize::MAX {
                                 continue;
                             }
@@ -1730,14 +1732,15 @@ impl<const D: usize> EnskogSlab<D> {
                             let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
                             let x = half_unit(bc.r >> 32) * bins_gas.major[bc.cb] * gm;
                             let pre = bc.nj as f64 * bins_gas.chim[bc.cb];
-                            bc.pass = (x * x < pre * pre * g2) | (g2 > gm * gm);
+                            let pass = (x * x < pre * pre * g2) | (g2 > gm * gm);
+                            todo |= u32::from(pass) << q;
                         }
                     }
-                    let mut n_touched = 0;
-                    for q in 0..kb {
+                    while todo != 0 {
+                        let q = todo.trailing_zeros() as usize;
+                        todo &= todo - 1;
                         let (kind, li, r) = (batch[q].kind, batch[q].li, batch[q].r);
                         if kind < 2 {
-                            self.totals.candidates += 1;
                             // (i, j, s or h = (s.g) s, s_y, whether s), s the unit
                             // vector from j to i
                             let (i, j, hv, sy, is_unit) = if kind == 0 {
@@ -1774,16 +1777,8 @@ impl<const D: usize> EnskogSlab<D> {
                             } else if binned {
                                 let bc = &batch[q];
                                 let (i, j, u, yi, nj, cb) = (bc.i, bc.j, bc.u, bc.yi, bc.nj, bc.cb);
-                                if j == usize::MAX {
-                                    continue;
-                                }
-                                // failed the pre-test (and no violation) on velocities
-                                // that have not changed since
-                                if !bc.pass
-                                    && !touched[..n_touched].iter().any(|&m| m == i || m == j)
-                                {
-                                    continue;
-                                }
+                                // passed the pre-test of (2) or collided since: test
+                                // on the current velocities
                                 let (vi, vj) = (gv.at(i), gv.at(j));
                                 let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
                                 let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
@@ -1863,9 +1858,14 @@ impl<const D: usize> EnskogSlab<D> {
                             };
                             gv.put(i, &a);
                             gv.put(j, &b);
-                            touched[n_touched] = i;
-                            touched[n_touched + 1] = j;
-                            n_touched += 2;
+                            // binned gas boundary candidates later in the batch
+                            // that involve i or j: tested in (3) whatever (2) said
+                            for (q2, b2) in batch[..kb].iter().enumerate().skip(q + 1) {
+                                let hit = (b2.i == i) | (b2.i == j) | (b2.j == i) | (b2.j == j);
+                                if b2.j != usize::MAX && hit {
+                                    todo |= 1 << q2;
+                                }
+                            }
                             self.totals.collisions += 1;
                             rates[c * rs] += 1.0;
                             if sampling {
