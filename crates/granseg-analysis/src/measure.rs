@@ -313,7 +313,15 @@ pub struct TemperatureRatio {
     pub chi: Estimate,
     /// Slope of `T0/T` against `y` in the bulk (weighted fit, jackknife).
     pub slope: Estimate,
-    /// `slope` consistent with zero: `chi` is uniform in the bulk.
+    /// Quadratic coefficient `c` of `T0/T = a + b (y - y_c) + c (y - y_c)^2` in the bulk
+    /// (`y_c` the window centre; weighted fit, jackknife). An impurity whose energy relaxes
+    /// over a length comparable to the bulk window carries the wall temperature inwards, so
+    /// `T0/T` bends towards 1 at both ends (`c != 0` with a symmetric profile and no slope).
+    pub curvature: Estimate,
+    /// `c (L/2)^2/chi`, the relative change of `T0/T` from the centre to the ends of the
+    /// window (`L` its width).
+    pub relative_curvature: Estimate,
+    /// `slope` and `curvature` consistent with zero: `chi` is uniform in the bulk.
     pub uniform: bool,
 }
 
@@ -359,11 +367,24 @@ pub fn temperature_ratio(
         Ok(vec![num / den])
     })?;
     let slope = profile_fit(series, window, &ratio)?.slope;
+    let sig = cell_sigmas(series, window, &ratio)?;
+    let (a, b) = (series.y[window.first], series.y[window.end - 1]);
+    let yc = 0.5 * (a + b);
+    let bend = series.jackknife(|blk, lbl| {
+        let (mut y, r) = ratio(blk, lbl)?;
+        y.iter_mut().for_each(|v| *v -= yc);
+        let q = coefficients(&y, &r, window, sig.as_deref(), 2)?;
+        let half = 0.5 * (b - a);
+        Ok(vec![q[2], q[2] * half * half / q[0]])
+    })?;
+    let (curvature, relative_curvature) = (bend[0].estimate, bend[1].estimate);
     Ok(TemperatureRatio {
         species: k,
         chi: jk[0].estimate,
         slope,
-        uniform: slope.consistent_with_zero(),
+        curvature,
+        relative_curvature,
+        uniform: slope.consistent_with_zero() && curvature.consistent_with_zero(),
     })
 }
 
@@ -715,6 +736,19 @@ pub fn analyze(series: &ProfileSeries, opt: &AnalysisOptions) -> Result<SlabAnal
                     imp.species
                 ));
             }
+        }
+        if let Some(t) = &imp.temperature_ratio
+            && !t.uniform
+        {
+            notes.push(format!(
+                "check failed: chi of impurity {} is not uniform in the bulk (slope {} per unit y, \
+                 T0/T changes by {:.1}% from the centre to the window ends): the impurity is not \
+                 in a local (Navier-Stokes) state across the window; a wider slab or a larger \
+                 bulk margin reduces the walls' influence",
+                imp.species,
+                t.slope,
+                100.0 * t.relative_curvature.value
+            ));
         }
     }
     if let Some(d) = &temperature_drift

@@ -249,6 +249,45 @@ fn curved_temperature_profile_is_flagged() {
 }
 
 #[test]
+fn chi_bent_towards_the_walls_is_flagged() {
+    // T0/T = chi (1 - 0.04 (y/(h/2))^2): symmetric about the slab centre, 4% lower at the walls
+    let t = Truth {
+        noise: 0.002,
+        ..Default::default()
+    };
+    let mut s = synthetic(&t, 80, 20, 11);
+    let (h, y) = (s.h, s.y.clone());
+    let w = BulkWindow::resolve(&s, BulkWindowSpec::MeanFreePaths(3.0), Dimension::Three).unwrap();
+    let flat = temperature_ratio(&s, &w, 0).unwrap();
+    assert!(flat.uniform, "{:?} {:?}", flat.slope, flat.curvature);
+    assert!(flat.relative_curvature.value.abs() < 3.0 * flat.relative_curvature.error);
+    for blk in &mut s.blocks {
+        let t0 = blk.fields.get_mut(field::T0).unwrap();
+        for (v, yy) in t0.iter_mut().zip(&y) {
+            *v *= 1.0 - 0.04 * (yy / (0.5 * h)).powi(2);
+        }
+    }
+    let bent = temperature_ratio(&s, &w, 0).unwrap();
+    assert!(!bent.uniform, "{:?}", bent.curvature);
+    // expected change from the centre to the window ends: -0.04 (L/h)^2
+    let (a, b) = (y[w.first], y[w.end - 1]);
+    let want = -0.04 * ((b - a) / h).powi(2);
+    let got = bent.relative_curvature;
+    assert!(
+        (got.value - want).abs() < 3.0 * got.error + 1e-3,
+        "{got:?} vs {want}"
+    );
+    let r = analyze(&s, &AnalysisOptions::dilute(Dimension::Three)).unwrap();
+    assert!(
+        r.notes
+            .iter()
+            .any(|n| n.contains("chi of impurity 0 is not uniform")),
+        "{:?}",
+        r.notes
+    );
+}
+
+#[test]
 fn non_uniform_lambda_and_heat_flux_are_flagged() {
     let t = Truth {
         noise: 0.005,

@@ -195,6 +195,8 @@ pub fn build(
         let lam = ia.and_then(|i| i.thermal_diffusion.as_ref().map(|t| t.lambda));
         let uniform = ia.and_then(|i| i.thermal_diffusion.as_ref().map(|t| t.uniform));
         let chi = ia.and_then(|i| i.temperature_ratio.map(|t| t.chi));
+        let chi_uniform = ia.and_then(|i| i.temperature_ratio.map(|t| t.uniform));
+        let chi_bend = ia.and_then(|i| i.temperature_ratio.map(|t| t.relative_curvature));
         let p = theory[k].as_ref();
         impurities.push(json!({
             "species": k,
@@ -207,6 +209,8 @@ pub fn build(
             },
             "chi": {
                 "dsmc": est(chi),
+                "uniform_in_bulk": chi_uniform,
+                "relative_change_centre_to_window_ends": est(chi_bend),
                 "theory": p.map(crate::report::chi_theory_json),
             },
         }));
