@@ -699,7 +699,9 @@ fn proposal_series(
     let mut out = Vec::new();
     for (i, &e) in engines.iter().enumerate() {
         let t0 = std::time::Instant::now();
-        let seed0 = 1000 * (i as u64 + 1) + (phi * 1e4) as u64 * 100_000;
+        let seed0 = 1000 * (i as u64 + 1)
+            + (phi * 1e4) as u64 * 100_000
+            + env_usize("SELFDIFF_SEED", 0) as u64;
         out.push(series(phi, e, replicas, gas, cells, seed0));
         eprintln!(
             "{e:?} phi = {phi}: {replicas} replicas in {:.1?}",
@@ -760,7 +762,8 @@ fn self_diffusion_binned_uniform_phi_0_1_fast() {
 /// reference from `SELFDIFF_PAIRS` (default 4e6) pairs. Binned against uniform
 /// and each against the Lorentz process (4 combined errors), the initial slope
 /// against `nu_0 f(a)` (4 errors plus [`SLOPE_WINDOW_BIAS`]).
-/// `SELFDIFF_BINNED_ONLY`: the binned proposal only.
+/// `SELFDIFF_PROPOSALS`: a subset of `binned,uniform`; `SELFDIFF_SEED`: an
+/// offset of the replica seeds (default 0).
 #[test]
 #[ignore]
 fn self_diffusion_binned_uniform_long() {
@@ -776,18 +779,19 @@ fn self_diffusion_binned_uniform_long() {
                 .expect("SELFDIFF_PHI: comma-separated numbers")
         })
         .collect();
-    // SELFDIFF_BINNED_ONLY=1: the binned proposal alone (after a change of it;
-    // the uniform one unchanged)
-    let engines: &[Engn] = if std::env::var("SELFDIFF_BINNED_ONLY").is_ok() {
-        &[Engn::Enskog(EnskogProposal::Binned)]
-    } else {
-        &[
-            Engn::Enskog(EnskogProposal::Binned),
-            Engn::Enskog(EnskogProposal::Uniform),
-        ]
-    };
+    // SELFDIFF_PROPOSALS: comma-separated subset of "binned,uniform" (e.g. the
+    // binned one alone after a change of it)
+    let engines: Vec<Engn> = std::env::var("SELFDIFF_PROPOSALS")
+        .unwrap_or_else(|_| "binned,uniform".into())
+        .split(',')
+        .map(|x| match x.trim() {
+            "binned" => Engn::Enskog(EnskogProposal::Binned),
+            "uniform" => Engn::Enskog(EnskogProposal::Uniform),
+            other => panic!("SELFDIFF_PROPOSALS: {other:?} is not binned or uniform"),
+        })
+        .collect();
     for phi in phis {
-        let (s, l) = proposal_series(phi, engines, reps, gas, 64, pairs);
+        let (s, l) = proposal_series(phi, &engines, reps, gas, 64, pairs);
         for x in &s {
             assert_agree(x, &l);
         }
