@@ -20,10 +20,7 @@ use crate::error::{DsmcError, Result};
 use crate::particles::{BlockView, Grid, Particles, Wall, split_at_bounds};
 use crate::schedule::{PassStats, run_longest_first};
 use crate::shear_control::{self, ControlSettings, ShearController};
-use crate::sums::{
-    self, FieldScale, Sums, add_gas_moments_in, add_imp_moments, gas_stride, imp_stride,
-    rate_stride,
-};
+use crate::sums::{self, FieldScale, Sums, add_imp_moments, gas_stride, imp_stride, rate_stride};
 use crate::units;
 use granseg_analysis::profile::{BlockProfile, ProfileSeries};
 use granseg_core::rng::stream;
@@ -1009,7 +1006,7 @@ fn add_samples<const D: usize>(
 ) {
     let is = imp_stride(D);
     gtmp.fill(0.0);
-    add_gas_moments_in::<D, 2, _>(gas, gtmp);
+    sums::add_gas_moments_columns(gas, gtmp);
     for (a, b) in mon_gas.iter_mut().zip(gtmp.iter()) {
         *a += b;
     }

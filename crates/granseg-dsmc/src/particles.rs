@@ -227,52 +227,199 @@ pub(crate) fn split_at_bounds<'a, T>(mut s: &'a mut [T], bounds: &[usize]) -> Ve
     out
 }
 
-/// Rank of a position that stays in its cell ([`cell_rank`]).
-const STAY: u8 = 2;
-/// Flag of a particle whose flight in the step crosses a wall (added to its
-/// rank by the branch-free pass of [`BlockView::flight`], cleared when its
-/// wall flight is done).
-const WALL_BIT: u8 = 8;
-
 /// Rank of the stored position `y` relative to a cell `lo <= y < hi` whose
 /// neighbours end at `lo2` and `hi2` (`b = [lo, hi, lo2, hi2]`): the number
 /// of the four bounds `lo2 <= lo <= hi <= hi2` at or below `y`, i.e. 1 in the
-/// next cell down, [`STAY`] in the cell, 3 in the next cell up, 0 or 4
-/// further away (0 also for NaN). In bits (`b1 b0`): down `01`, up `11`,
-/// further `00` (4 is `100`), stay `10`. Branch-free.
+/// next cell down, 2 in the cell, 3 in the next cell up, 0 or 4 further away
+/// (0 also for NaN). Branch-free.
 #[inline(always)]
 fn cell_rank(y: Real, b: [Real; 4]) -> u8 {
     (y >= b[2]) as u8 + (y >= b[0]) as u8 + (y >= b[1]) as u8 + (y >= b[3]) as u8
 }
 
-/// The down, up and further masks of 8 ranks ([`cell_rank`], byte `k` of `x`
-/// is slot `k`), 8 bits each (see [`gather_bit0`]).
+/// The leaver masks of one word of 64 slots (bit `k`: slot `64 w + k`):
+/// down (to `c - 1`), up (to `c + 1`), further, and the flights that cross a
+/// wall (kept in place by [`flight_words`], done afterwards).
+const DOWN: usize = 0;
+const UP: usize = 1;
+const FAR: usize = 2;
+const WALL: usize = 3;
+
+/// The masks of [`cell_rank`] from the four comparisons `y >= lo2`,
+/// `y >= lo`, `y >= hi`, `y >= hi2` (bit sets `a`, `b`, `h`, `e` over the
+/// same slots; the bounds are ordered, so `b` implies `a`, `h` implies `b`,
+/// `e` implies `h`): rank 1 is `a & !b`, rank 3 `h & !e`, rank 0 or 4
+/// `!a | e`, restricted to the `valid` slots.
 #[inline(always)]
-fn rank_masks(x: u64) -> [u64; 3] {
-    let x1 = x >> 1; // bit 0 of each byte: its b1
+fn rank_words(a: u64, b: u64, h: u64, e: u64, valid: u64) -> [u64; 3] {
+    [a & !b, h & !e, (!a | e) & valid]
+}
+
+/// Pass 1 of the free flight of a cell, in stored precision: `y + v_y dt`
+/// for the flights that stay between the walls `-hh..=hh` (a particle that
+/// would cross a wall keeps its position and gets its [`WALL`] bit), and the
+/// leaver masks of the new positions (relative to `bounds`, as
+/// [`cell_rank`]), one `[u64; 4]` per 64 slots. Returns whether any wall
+/// bit is set. On x86_64 four particles per SSE instruction
+/// ([`flight_words_sse2`]), elsewhere [`flight_words_scalar`]; the same
+/// results bit for bit (the same single-precision operations).
+#[inline]
+fn flight_words(
+    ys: &mut [Real],
+    vy: &[Real],
+    dtr: Real,
+    hh: Real,
+    bounds: [Real; 4],
+    words: &mut [[u64; 4]],
+) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: `flight_words_sse2` needs only SSE2, part of the x86_64 baseline.
+    unsafe {
+        flight_words_sse2(ys, vy, dtr, hh, bounds, words)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    flight_words_scalar(ys, vy, dtr, hh, bounds, words)
+}
+
+/// One slot of [`flight_words`]: the new stored position and the bits
+/// `(y >= lo2, y >= lo, y >= hi, y >= hi2, crosses a wall)`.
+#[inline(always)]
+fn flight_slot(y: &mut Real, vy: Real, dtr: Real, hh: Real, b: [Real; 4]) -> [u64; 5] {
+    let y0 = *y;
+    let yn = y0 + vy * dtr;
+    let inside = (yn <= hh) & (yn >= -hh);
+    let yr = if inside { yn } else { y0 };
+    *y = yr;
     [
-        gather_bit0(x & !x1),
-        gather_bit0(x & x1),
-        gather_bit0(!(x | x1)),
+        (yr >= b[2]) as u64,
+        (yr >= b[0]) as u64,
+        (yr >= b[1]) as u64,
+        (yr >= b[3]) as u64,
+        (!inside) as u64,
     ]
 }
 
-/// Bit 0 of each byte of `x` (little-endian: byte `k` is slot `k`) packed
-/// into the 8 bits of the result (bit `k` from byte `k`). The product places
-/// byte `k`'s bit at bit `56 + k`; the cross terms are distinct powers of two
-/// below bit 56 or above bit 63, so nothing carries into the top byte.
+/// [`flight_words`] one slot at a time.
+#[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+fn flight_words_scalar(
+    ys: &mut [Real],
+    vy: &[Real],
+    dtr: Real,
+    hh: Real,
+    bounds: [Real; 4],
+    words: &mut [[u64; 4]],
+) -> bool {
+    let n = ys.len();
+    let mut wall = 0;
+    for (w, (y64, v64)) in ys.chunks_mut(64).zip(vy.chunks(64)).enumerate() {
+        let mut m = [0u64; 5];
+        for (k, (y, &v)) in y64.iter_mut().zip(v64).enumerate() {
+            let bits = flight_slot(y, v, dtr, hh, bounds);
+            for (mi, bi) in m.iter_mut().zip(bits) {
+                *mi |= bi << k;
+            }
+        }
+        let len = (n - 64 * w).min(64);
+        let valid = if len == 64 { !0 } else { (1u64 << len) - 1 };
+        let [d, u, f] = rank_words(m[0], m[1], m[2], m[3], valid);
+        words[w] = [d, u, f, m[4]];
+        wall |= m[4];
+    }
+    wall != 0
+}
+
+/// [`flight_words`] with SSE2: per group of 4 slots one multiply and add
+/// (`mulps`, `addps`: the scalar operations in the same order), the wall
+/// test and the four bound comparisons, their sign masks (`movmskps`)
+/// shifted into the words; the last `n % 4` slots as in the scalar version.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+fn flight_words_sse2(
+    ys: &mut [Real],
+    vy: &[Real],
+    dtr: Real,
+    hh: Real,
+    bounds: [Real; 4],
+    words: &mut [[u64; 4]],
+) -> bool {
+    use std::arch::x86_64::*;
+    let n = ys.len();
+    let vy = &vy[..n];
+    let (dt4, hh4, nhh4) = (_mm_set1_ps(dtr), _mm_set1_ps(hh), _mm_set1_ps(-hh));
+    let [lo, hi, lo2, hi2] = bounds.map(|b| _mm_set1_ps(b));
+    let mut wall = 0;
+    for (w, (y64, v64)) in ys.chunks_mut(64).zip(vy.chunks(64)).enumerate() {
+        let len = y64.len();
+        let mut m = [0u64; 5];
+        let full = len - len % 4;
+        for (g, (y4, v4)) in y64[..full]
+            .chunks_exact_mut(4)
+            .zip(v64[..full].chunks_exact(4))
+            .enumerate()
+        {
+            // SAFETY: `y4` and `v4` hold 4 `f32` each (16 bytes); unaligned
+            // loads and store.
+            let (y0, v) = unsafe { (_mm_loadu_ps(y4.as_ptr()), _mm_loadu_ps(v4.as_ptr())) };
+            let yn = _mm_add_ps(y0, _mm_mul_ps(v, dt4));
+            let inside = _mm_and_ps(_mm_cmple_ps(yn, hh4), _mm_cmpge_ps(yn, nhh4));
+            let yr = _mm_or_ps(_mm_and_ps(inside, yn), _mm_andnot_ps(inside, y0));
+            // SAFETY: as above.
+            unsafe { _mm_storeu_ps(y4.as_mut_ptr(), yr) };
+            let sh = 4 * g;
+            let bits = |x: __m128| (_mm_movemask_ps(x) as u64) << sh;
+            m[0] |= bits(_mm_cmpge_ps(yr, lo2));
+            m[1] |= bits(_mm_cmpge_ps(yr, lo));
+            m[2] |= bits(_mm_cmpge_ps(yr, hi));
+            m[3] |= bits(_mm_cmpge_ps(yr, hi2));
+            m[4] |= (!(_mm_movemask_ps(inside) as u64) & 0xF) << sh;
+        }
+        for (k, (y, &v)) in y64[full..].iter_mut().zip(&v64[full..]).enumerate() {
+            let b = flight_slot(y, v, dtr, hh, bounds);
+            for (mi, bi) in m.iter_mut().zip(b) {
+                *mi |= bi << (full + k);
+            }
+        }
+        let valid = if len == 64 { !0 } else { (1u64 << len) - 1 };
+        let [d, u, f] = rank_words(m[0], m[1], m[2], m[3], valid);
+        words[w] = [d, u, f, m[4]];
+        wall |= m[4];
+    }
+    wall != 0
+}
+
+/// Entries written per round by [`push_bits`].
+const BIT_ROUND: usize = 16;
+
+/// Write `s + k` for each set bit `k` of `m` (ascending) to `list[at..]` and
+/// return the new length. Each round writes [`BIT_ROUND`] entries
+/// unconditionally (those past the set bits are garbage beyond the new
+/// length), so with the ~7 set bits of a typical word the loop runs once and
+/// its exit is predicted, where a loop per set bit mispredicts its exit about
+/// once per word. `list` must hold `at + count + BIT_ROUND` entries.
 #[inline(always)]
-fn gather_bit0(x: u64) -> u64 {
-    ((x & 0x0101_0101_0101_0101).wrapping_mul(0x0102_0408_1020_4080)) >> 56
+fn push_bits(list: &mut [u32], at: usize, s: u32, mut m: u64) -> usize {
+    let n = at + m.count_ones() as usize;
+    let mut p = at;
+    loop {
+        for e in &mut list[p..p + BIT_ROUND] {
+            *e = s + m.trailing_zeros();
+            m &= m.wrapping_sub(1);
+        }
+        p += BIT_ROUND;
+        if m == 0 {
+            break;
+        }
+    }
+    n
 }
 
 /// Per-block work buffers of [`BlockView::flight`] (kept between steps to
 /// avoid reallocation; only their first entries are meaningful, lengths are
-/// kept apart): flags of the current cell, its leaver slots (all, down, up,
-/// further), and the down, up and further leavers of the previous cell.
+/// kept apart): the leaver masks of the current cell, its leaver slots
+/// (down, up, further), and the down, up and further leavers of the previous cell.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct FlightScratch {
-    flags: Vec<u8>,
+    words: Vec<[u64; 4]>,
     dn: Vec<u32>,
     up: Vec<u32>,
     far: Vec<u32>,
@@ -291,7 +438,7 @@ fn grow<T: Copy + Default>(v: &mut Vec<T>, n: usize) {
 
 impl FlightScratch {
     fn bytes(&self) -> usize {
-        self.flags.capacity()
+        32 * self.words.capacity()
             + 4 * [
                 &self.dn,
                 &self.up,
@@ -908,76 +1055,58 @@ impl<const D: usize> BlockView<'_, D> {
             let hi2 = grid.y_bound.get(c + 2).copied().unwrap_or(Real::INFINITY);
             let bounds = [lo, hi, lo2, hi2];
             // 1. the flights that stay between the walls, `y + v_y dt` in
-            //    stored precision (no branches and one width, so the compiler
-            //    vectorises it, 4 particles per instruction); a particle that
-            //    would cross a wall keeps its position here and is flagged with
-            //    WALL_BIT. Flags are bytes, padded with zeros to 8 per group.
-            let n8 = n.next_multiple_of(8);
-            grow(&mut k.flags, n8);
+            //    stored precision, 4 particles per instruction; a particle
+            //    that would cross a wall keeps its position here and gets its
+            //    wall bit. The leaver masks, 64 slots per word.
+            let nw = n.div_ceil(64);
+            grow(&mut k.words, nw);
             let vy = &self.v[1][s0..s0 + n];
-            let fl = &mut k.flags[..n];
-            let mut wall = 0u8;
-            // `&` rather than `&&` and indices into slices of one length:
-            // no branches, so the loop vectorises
-            for i in 0..n {
-                let y0 = ys[i];
-                let yn = y0 + vy[i] * dtr;
-                let inside = (yn <= hh) & (yn >= -hh);
-                let yr = if inside { yn } else { y0 };
-                ys[i] = yr;
-                let out = (!inside) as u8;
-                wall |= out;
-                fl[i] = cell_rank(yr, bounds) | (out * WALL_BIT);
-            }
+            let words = &mut k.words[..nw];
+            let wall = flight_words(ys, vy, dtr, hh, bounds, words);
             // 2. the wall hits, in slot order (the re-emission stream is drawn in
             //    the same order as a single loop would draw it), in double
-            //    precision. Only the flagged particles: the others have already
-            //    moved in pass 1, and moving them again would fly a particle
-            //    near a wall twice in one step.
-            if wall != 0 {
-                for (s, (yi, f)) in ys.iter_mut().zip(fl.iter_mut()).enumerate() {
-                    if *f & WALL_BIT == 0 {
-                        continue;
+            //    precision, and the masks of these slots set again. Only the
+            //    flagged particles: the others have already moved in pass 1,
+            //    and moving them again would fly a particle near a wall twice
+            //    in one step.
+            if wall {
+                for (w, m) in words.iter_mut().enumerate() {
+                    let mut mw = m[WALL];
+                    while mw != 0 {
+                        let bit = mw & mw.wrapping_neg();
+                        mw &= mw - 1;
+                        let s = 64 * w + bit.trailing_zeros() as usize;
+                        let i = s0 + s;
+                        let mut y = ys[s] as f64;
+                        let mut v: [f64; D] = std::array::from_fn(|k| self.v[k][i] as f64);
+                        hits += wall_flight(&mut y, &mut v, dt, half_h, walls, mass, &mut rng, key)
+                            as u64;
+                        for (col, x) in self.v.iter_mut().zip(v) {
+                            col[i] = x as Real;
+                        }
+                        ys[s] = y as Real;
+                        for x in &mut m[..WALL] {
+                            *x &= !bit;
+                        }
+                        match cell_rank(ys[s], bounds) {
+                            1 => m[DOWN] |= bit,
+                            3 => m[UP] |= bit,
+                            2 => {}
+                            _ => m[FAR] |= bit,
+                        }
                     }
-                    let i = s0 + s;
-                    let mut y = *yi as f64;
-                    let mut v: [f64; D] = std::array::from_fn(|k| self.v[k][i] as f64);
-                    hits +=
-                        wall_flight(&mut y, &mut v, dt, half_h, walls, mass, &mut rng, key) as u64;
-                    for (col, x) in self.v.iter_mut().zip(v) {
-                        col[i] = x as Real;
-                    }
-                    *yi = y as Real;
-                    *f = cell_rank(*yi, bounds);
                 }
             }
-            k.flags[n..n8].fill(STAY);
             // 3. the slots of the leavers down (to c - 1), up (to c + 1) and
-            //    further, ascending: bit masks of 64 slots from the flag bytes
-            //    (8 at a time), then one list entry per set bit
-            grow(&mut k.dn, n);
-            grow(&mut k.up, n);
+            //    further, ascending: one list entry per set bit
+            grow(&mut k.dn, n + BIT_ROUND);
+            grow(&mut k.up, n + BIT_ROUND);
             let (mut nd, mut nu, mut nf) = (0usize, 0usize, 0usize);
-            for (w, fw) in k.flags[..n8].chunks(64).enumerate() {
-                let (mut md, mut mu, mut mf) = (0u64, 0u64, 0u64);
-                for (g, f8) in fw.chunks_exact(8).enumerate() {
-                    let x = u64::from_le_bytes(f8.try_into().expect("8 flags"));
-                    let [d, u, f] = rank_masks(x);
-                    md |= d << (8 * g);
-                    mu |= u << (8 * g);
-                    mf |= f << (8 * g);
-                }
+            for (w, m) in k.words[..nw].iter().enumerate() {
                 let s = 64 * w as u32;
-                while md != 0 {
-                    k.dn[nd] = s + md.trailing_zeros();
-                    nd += 1;
-                    md &= md - 1;
-                }
-                while mu != 0 {
-                    k.up[nu] = s + mu.trailing_zeros();
-                    nu += 1;
-                    mu &= mu - 1;
-                }
+                nd = push_bits(&mut k.dn, nd, s, m[DOWN]);
+                nu = push_bits(&mut k.up, nu, s, m[UP]);
+                let mut mf = m[FAR];
                 while mf != 0 {
                     grow(&mut k.far, nf + 1);
                     k.far[nf] = s + mf.trailing_zeros();
@@ -1086,20 +1215,28 @@ impl<const D: usize> BlockView<'_, D> {
 mod tests {
     use super::*;
 
-    /// `gather_bit0` packs bit 0 of each byte, and `cell_rank` names the
-    /// cell a stored position is in relative to `c` as `cell_of` does.
+    /// The leaver masks of pass 1 name the cell of each new stored position
+    /// relative to `c` as `cell_of` does (NaN: further), the wall bits mark
+    /// the flights that leave `-hh..=hh`, and the SSE2 and scalar versions
+    /// agree bit for bit (positions and masks), for every length mod 64.
     #[test]
-    fn leaver_flags_agree_with_cell_of() {
+    fn leaver_masks_agree_with_cell_of() {
+        let (cells, h) = (60usize, 17.3f64);
+        let g = Grid::new(cells, h, 1);
+        let hh = (0.5 * h) as Real;
+        let hh = if hh as f64 > 0.5 * h {
+            hh.next_down()
+        } else {
+            hh
+        };
+        let dtr = 0.37 as Real;
         let mut x = 0x2545_F491_4F6C_DD1Du64;
-        for _ in 0..10_000 {
+        let mut next = || {
             x ^= x << 13;
             x ^= x >> 7;
             x ^= x << 17;
-            let naive = (0..8).fold(0u64, |m, k| m | (((x >> (8 * k)) & 1) << k));
-            assert_eq!(gather_bit0(x), naive, "{x:016x}");
-        }
-        let (cells, h) = (60usize, 17.3f64);
-        let g = Grid::new(cells, h, 1);
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
         for c in 0..cells {
             let b = [
                 g.y_bound[c],
@@ -1111,27 +1248,50 @@ mod tests {
                 },
                 g.y_bound.get(c + 2).copied().unwrap_or(Real::INFINITY),
             ];
-            for k in 0..2000 {
-                let y = ((k as f64 / 1999.0 - 0.5) * h) as Real;
-                let cn = g.cell_of(y as f64);
-                let want = if cn == c {
-                    [0, 0, 0]
-                } else if cn + 1 == c {
-                    [1, 0, 0]
-                } else if cn == c + 1 {
-                    [0, 1, 0]
-                } else {
+            let n = 130 + (c * 7) % 64;
+            let mut y0: Vec<Real> = (0..n).map(|_| ((next() - 0.5) * h) as Real).collect();
+            let vy: Vec<Real> = (0..n).map(|_| ((next() - 0.5) * 8.0) as Real).collect();
+            y0[3] = Real::NAN;
+            let nw = n.div_ceil(64);
+            let (mut ya, mut yb) = (y0.clone(), y0.clone());
+            let (mut wa, mut wb) = (vec![[0u64; 4]; nw], vec![[0u64; 4]; nw]);
+            let fa = flight_words(&mut ya, &vy, dtr, hh, b, &mut wa);
+            let fb = flight_words_scalar(&mut yb, &vy, dtr, hh, b, &mut wb);
+            assert_eq!(fa, fb);
+            assert_eq!(wa, wb, "cell {c}");
+            let bits = |y: &[Real]| y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&ya), bits(&yb));
+            for s in 0..n {
+                let get = |m: usize| (wa[s / 64][m] >> (s % 64)) & 1;
+                let yn = y0[s] + vy[s] * dtr;
+                let inside = yn <= hh && yn >= -hh;
+                assert_eq!(get(WALL), !inside as u64, "{c} {s}");
+                let y = if inside { yn } else { y0[s] };
+                assert_eq!(ya[s].to_bits(), y.to_bits());
+                let want = if y.is_nan() {
                     [0, 0, 1]
+                } else {
+                    let cn = g.cell_of(y as f64);
+                    if cn == c {
+                        [0, 0, 0]
+                    } else if cn + 1 == c {
+                        [1, 0, 0]
+                    } else if cn == c + 1 {
+                        [0, 1, 0]
+                    } else {
+                        [0, 0, 1]
+                    }
                 };
-                // in byte `k` of a word of stay ranks
-                let r = cell_rank(y, b) as u64;
-                for k in [0, 3, 7] {
-                    let x = (0x0202_0202_0202_0202u64 & !(0xFF << (8 * k))) | (r << (8 * k));
-                    assert_eq!(rank_masks(x), want.map(|m| m << k), "{c} {y} {k}");
-                }
+                assert_eq!([get(DOWN), get(UP), get(FAR)], want, "{c} {s} {y}");
             }
-            let x = 0x0202_0202_0202_0200u64 | cell_rank(Real::NAN, b) as u64;
-            assert_eq!(rank_masks(x), [0, 0, 1]);
+            for w in &wa[nw - 1..] {
+                let valid = if n % 64 == 0 {
+                    !0
+                } else {
+                    (1u64 << (n % 64)) - 1
+                };
+                assert!(w.iter().all(|m| m & !valid == 0));
+            }
         }
     }
 

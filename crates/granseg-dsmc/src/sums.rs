@@ -1,7 +1,7 @@
 //! Per-cell accumulators of moments and rates, and their conversion into the
 //! profile fields of [`granseg_analysis::profile::field`].
 
-use crate::collide::Velocities;
+use crate::collide::{Columns, Velocities};
 use granseg_analysis::profile::{BlockProfile, field};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -113,6 +113,96 @@ pub(crate) fn add_gas_moments_in<const D: usize, const L: usize, S: Velocities<D
         for x in &a[1..] {
             *t += x;
         }
+    }
+    tot[0] = n as f64;
+    for (a, b) in s.iter_mut().zip(tot.iter()) {
+        *a += b;
+    }
+}
+
+/// [`add_gas_moments_in`] with `L = 2` for velocities in columns, the same
+/// sums bit for bit: for `D = 3` on x86_64 the two partial sums of each
+/// moment are the two lanes of an SSE2 register (particles `i`, `i + 1` of
+/// each pair), so every lane adds the same products in the same order as the
+/// scalar loop, and the lanes are added at the end as there.
+#[inline]
+pub(crate) fn add_gas_moments_columns<const D: usize>(v: &Columns<'_, D>, s: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    if D == 3 {
+        // SAFETY: `gas_moments_sse2` needs only SSE2, part of the x86_64 baseline.
+        unsafe { gas_moments_sse2([&*v.v[0], &*v.v[1], &*v.v[2]], s) };
+        return;
+    }
+    add_gas_moments_in::<D, 2, _>(v, s)
+}
+
+/// The `D = 3` gas moments of [`add_gas_moments_columns`] in SSE2 lanes
+/// (`v`: the three velocity columns, of one length).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "sse2")]
+fn gas_moments_sse2(v: [&[f32]; 3], s: &mut [f64]) {
+    use std::arch::x86_64::*;
+    let n = v[0].len();
+    let (x, y, z) = (&v[0][..n], &v[1][..n], &v[2][..n]);
+    // sums of vx, vy, vz, vx^2, vy^2, vz^2, vx vy, vz vy, |v|^2 vy (lane l:
+    // particles i with i % 2 == l, the odd last one in lane 0)
+    let mut a = [_mm_setzero_pd(); 9];
+    #[inline]
+    #[target_feature(enable = "sse2")]
+    fn add(a: &mut [__m128d; 9], vx: __m128d, vy: __m128d, vz: __m128d) {
+        let (xx, yy, zz) = (_mm_mul_pd(vx, vx), _mm_mul_pd(vy, vy), _mm_mul_pd(vz, vz));
+        let v2 = _mm_add_pd(_mm_add_pd(xx, yy), zz);
+        a[0] = _mm_add_pd(a[0], vx);
+        a[1] = _mm_add_pd(a[1], vy);
+        a[2] = _mm_add_pd(a[2], vz);
+        a[3] = _mm_add_pd(a[3], xx);
+        a[4] = _mm_add_pd(a[4], yy);
+        a[5] = _mm_add_pd(a[5], zz);
+        a[6] = _mm_add_pd(a[6], _mm_mul_pd(vx, vy));
+        a[7] = _mm_add_pd(a[7], _mm_mul_pd(vz, vy));
+        a[8] = _mm_add_pd(a[8], _mm_mul_pd(v2, vy));
+    }
+    let n4 = n - n % 4;
+    for ((x4, y4), z4) in x[..n4]
+        .chunks_exact(4)
+        .zip(y[..n4].chunks_exact(4))
+        .zip(z[..n4].chunks_exact(4))
+    {
+        // SAFETY: each chunk holds 4 `f32` (16 bytes); unaligned loads.
+        let (px, py, pz) = unsafe {
+            (
+                _mm_loadu_ps(x4.as_ptr()),
+                _mm_loadu_ps(y4.as_ptr()),
+                _mm_loadu_ps(z4.as_ptr()),
+            )
+        };
+        let lo = |p: __m128| _mm_cvtps_pd(p);
+        let hi = |p: __m128| _mm_cvtps_pd(_mm_movehl_ps(p, p));
+        add(&mut a, lo(px), lo(py), lo(pz));
+        add(&mut a, hi(px), hi(py), hi(pz));
+    }
+    let mut i = n4;
+    if n - i >= 2 {
+        let p = |c: &[f32]| _mm_set_pd(c[i + 1] as f64, c[i] as f64);
+        add(&mut a, p(x), p(y), p(z));
+        i += 2;
+    }
+    // the odd last particle, if any, into lane 0 (scalar, the same operations)
+    let last = (i < n).then(|| {
+        let (vx, vy, vz) = (x[i] as f64, y[i] as f64, z[i] as f64);
+        let (xx, yy, zz) = (vx * vx, vy * vy, vz * vz);
+        let v2 = xx + yy + zz;
+        [vx, vy, vz, xx, yy, zz, vx * vy, vz * vy, v2 * vy]
+    });
+    let mut tot = [0.0f64; 10];
+    for (m, (t, ak)) in tot[1..].iter_mut().zip(&a).enumerate() {
+        let mut l = [0.0f64; 2];
+        // SAFETY: `l` holds two `f64` (16 bytes); unaligned store.
+        unsafe { _mm_storeu_pd(l.as_mut_ptr(), *ak) };
+        if let Some(d) = last {
+            l[0] += d[m];
+        }
+        *t = l[0] + l[1];
     }
     tot[0] = n as f64;
     for (a, b) in s.iter_mut().zip(tot.iter()) {
@@ -250,5 +340,42 @@ pub(crate) fn to_block(s: &Sums, sc: &FieldScale, masses: &[f64]) -> BlockProfil
     BlockProfile {
         duration,
         fields: f,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The column moments equal the generic two-lane sums bit for bit, for
+    /// every length 0..40 (odd, even, multiples of 4) and d = 2, 3.
+    #[test]
+    fn column_moments_equal_the_two_lane_sums() {
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.3) as f32 * 3.0
+        };
+        for n in 0..40usize {
+            let mut c: [Vec<f32>; 3] = std::array::from_fn(|_| (0..n).map(|_| next()).collect());
+            let [c0, c1, c2] = &mut c;
+            let v3 = Columns::<3> {
+                v: [&mut c0[..], &mut c1[..], &mut c2[..]],
+            };
+            let (mut a, mut b) = (vec![0.5; gas_stride(3)], vec![0.5; gas_stride(3)]);
+            add_gas_moments_columns(&v3, &mut a);
+            add_gas_moments_in::<3, 2, _>(&v3, &mut b);
+            let bits = |s: &[f64]| s.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&a), bits(&b), "d = 3, n = {n}");
+            let v2 = Columns::<2> {
+                v: [&mut c0[..], &mut c1[..]],
+            };
+            let (mut a, mut b) = (vec![0.0; gas_stride(2)], vec![0.0; gas_stride(2)]);
+            add_gas_moments_columns(&v2, &mut a);
+            add_gas_moments_in::<2, 2, _>(&v2, &mut b);
+            assert_eq!(bits(&a), bits(&b), "d = 2, n = {n}");
+        }
     }
 }
