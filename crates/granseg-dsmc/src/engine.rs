@@ -18,7 +18,7 @@ use crate::collide::{
 use crate::config::{Derived, DriveKind, DsmcConfig, WallKind, XiSource};
 use crate::error::{DsmcError, Result};
 use crate::particles::{BlockView, Grid, Particles, Wall, split_at_bounds};
-use crate::schedule::{PassStats, run_longest_first};
+use crate::schedule::{PassStats, run_balanced};
 use crate::shear_control::{self, ControlSettings, ShearController};
 use crate::sums::{self, FieldScale, Sums, add_imp_moments, gas_stride, imp_stride, rate_stride};
 use crate::units;
@@ -133,7 +133,7 @@ pub struct Engine<const D: usize> {
     totals: Totals,
     monitor_steps: u64,
     /// Measured seconds of each cell block's task in the last step: the
-    /// longest-first order of the next step ([`crate::schedule`]); affects
+    /// cost-balanced segments of the next step ([`crate::schedule`]); affects
     /// only which thread runs a block, never the results.
     block_cost: Vec<f64>,
     /// Busy and wall time of the block passes (parallel efficiency).
@@ -501,10 +501,10 @@ impl<const D: usize> Engine<D> {
         let walls = &self.walls;
         let masses = &self.masses;
         let (seed, next, dt) = (self.seed, self.step + 1, self.dv.dt);
-        // blocks longest first from one queue: the order decides only which
+        // cost-balanced contiguous segments, one per thread: the order decides only which
         // thread runs a block (every block writes its own slices and lists)
         let results: Vec<(BlockTotals, u64)> =
-            run_longest_first(work, &mut self.block_cost, &mut self.pass_stats, |mut w| {
+            run_balanced(work, &mut self.block_cost, &mut self.pass_stats, |mut w| {
                 let b = w.b as u64;
                 // place the particles that changed cell in the last free flight
                 w.gas.fill();
