@@ -188,6 +188,26 @@ fn profile_fit(series: &ProfileSeries, w: &BulkWindow, xz: &XZ) -> Result<Profil
     })
 }
 
+/// Jackknife of `out(q, extent)` over the weighted quadratic fit
+/// `z = q0 + q1 (x - x_c) + q2 (x - x_c)^2` in `w`, `x_c` the centre of the
+/// window in each block's `x` and `extent` its width there.
+fn centred_quadratic(
+    series: &ProfileSeries,
+    w: &BulkWindow,
+    xz: &XZ,
+    out: impl Fn(&[f64], f64) -> Vec<f64>,
+) -> Result<Vec<Jackknife>> {
+    let sig = cell_sigmas(series, w, xz)?;
+    series.jackknife(|m, lbl| {
+        let (mut x, z) = xz(m, lbl)?;
+        let (a, b) = (x[w.first], x[w.end - 1]);
+        let c = 0.5 * (a + b);
+        x.iter_mut().for_each(|v| *v -= c);
+        let q = coefficients(&x, &z, w, sig.as_deref(), 2)?;
+        Ok(out(&q, b - a))
+    })
+}
+
 fn check_blocks(series: &ProfileSeries) -> Result<()> {
     series.validate()?;
     if series.n_blocks() < 2 {
@@ -367,15 +387,8 @@ pub fn temperature_ratio(
         Ok(vec![num / den])
     })?;
     let slope = profile_fit(series, window, &ratio)?.slope;
-    let sig = cell_sigmas(series, window, &ratio)?;
-    let (a, b) = (series.y[window.first], series.y[window.end - 1]);
-    let yc = 0.5 * (a + b);
-    let bend = series.jackknife(|blk, lbl| {
-        let (mut y, r) = ratio(blk, lbl)?;
-        y.iter_mut().for_each(|v| *v -= yc);
-        let q = coefficients(&y, &r, window, sig.as_deref(), 2)?;
-        let half = 0.5 * (b - a);
-        Ok(vec![q[2], q[2] * half * half / q[0]])
+    let bend = centred_quadratic(series, window, &ratio, |q, extent| {
+        vec![q[2], q[2] * 0.25 * extent * extent / q[0]]
     })?;
     let (curvature, relative_curvature) = (bend[0].estimate, bend[1].estimate);
     Ok(TemperatureRatio {
@@ -424,14 +437,8 @@ pub fn temperature_profile(
     check_blocks(series)?;
     let xz = s_xz(series, gas, field::T);
     let fit = profile_fit(series, window, &xz)?;
-    let sig = cell_sigmas(series, window, &xz)?;
-    let jk: Vec<Jackknife> = series.jackknife(|m, lbl| {
-        let (mut s, t) = xz(m, lbl)?;
-        let (a, b) = (s[window.first], s[window.end - 1]);
-        let c = 0.5 * (a + b);
-        s.iter_mut().for_each(|v| *v -= c);
-        let q = coefficients(&s, &t, window, sig.as_deref(), 2)?;
-        Ok(vec![q[2], 2.0 * q[2] * (b - a) / q[1]])
+    let jk = centred_quadratic(series, window, &xz, |q, extent| {
+        vec![q[2], 2.0 * q[2] * extent / q[1]]
     })?;
     let curvature = jk[0].estimate;
     let rel = jk[1].estimate;

@@ -764,7 +764,7 @@ fn gas_partner(
 /// `chi N_j (-s.g)_+/den` of the Enskog kernel. Returns `h = (s.g) s` if
 /// accepted.
 #[inline(always)]
-fn boundary_contact(
+fn boundary_contact<const D: usize>(
     g: &[f64; 3],
     t: f64,
     num_chi_nj: f64,
@@ -772,7 +772,7 @@ fn boundary_contact(
     den: f64,
     pre2: f64,
     rng: &mut Rng,
-) -> Option<[f64; 3]> {
+) -> Option<[f64; D]> {
     let rho = (1.0 - t * t).max(0.0).sqrt();
     let gp = (g[0] * g[0] + g[2] * g[2]).sqrt();
     let a = -t * g[1];
@@ -829,7 +829,12 @@ fn boundary_contact(
         rho * (cphi * e1z + sphi * e1x),
     ];
     // s.g = -val
-    Some([-val * s[0], -val * s[1], -val * s[2]])
+    // the (x, y, z) impulse in the stored components (D = 3 for the binned proposal)
+    let mut h = [0.0; D];
+    h[0] = -val * s[0];
+    h[1] = -val * s[1];
+    h[D - 1] = -val * s[2];
+    Some(h)
 }
 
 /// The contact of an interior candidate: `h = (s.g) s` and `s_y` for `s`
@@ -1795,7 +1800,7 @@ impl<const D: usize> EnskogSlab<D> {
                                 }
                                 let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
                                 let num = chi[cm] * nj as f64;
-                                let Some(h3) = boundary_contact(
+                                let Some(hv) = boundary_contact::<D>(
                                     &g,
                                     u,
                                     num,
@@ -1806,10 +1811,6 @@ impl<const D: usize> EnskogSlab<D> {
                                 ) else {
                                     continue;
                                 };
-                                let mut hv = [0.0; D];
-                                hv[0] = h3[0];
-                                hv[1] = h3[1];
-                                hv[D - 1] = h3[2];
                                 (i, j, hv, u, false)
                             } else {
                                 let s: [f64; D] = uniform_direction(rng);
@@ -1935,7 +1936,7 @@ impl<const D: usize> EnskogSlab<D> {
                                 }
                                 let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
                                 let num = chi0[cm * ns + k] * nj as f64;
-                                let Some(h3) = boundary_contact(
+                                let Some(hv) = boundary_contact::<D>(
                                     &g,
                                     u / bk.sigma,
                                     num,
@@ -1946,10 +1947,6 @@ impl<const D: usize> EnskogSlab<D> {
                                 ) else {
                                     continue;
                                 };
-                                let mut hv = [0.0; D];
-                                hv[0] = h3[0];
-                                hv[1] = h3[1];
-                                hv[D - 1] = h3[2];
                                 (i, j, hv, false)
                             } else {
                                 let s: [f64; D] = uniform_direction(rng);

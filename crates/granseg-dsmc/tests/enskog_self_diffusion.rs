@@ -489,55 +489,47 @@ fn gmax_override() -> Option<f64> {
         .and_then(|s| s.parse().ok())
 }
 
-/// `[y_x, y_y, y_z](t_k)` at every step `k = 0..=steps` of one Enskog replica.
-fn enskog_curves(cfg: &DsmcConfig, seed: u64, steps: usize) -> [Vec<f64>; 3] {
-    let mut e = EnskogSlab::<3>::new(cfg, EnskogOptions { periodic: true }, seed).unwrap();
-    e.advance(warmup_steps());
-    let mut st = e.state();
-    set_initial(&mut st.gas, &mut st.impurities);
-    if let Some(g) = gmax_override() {
-        st.gmax.fill(g);
-        st.gmax0.fill(g);
-    }
-    let mut e = EnskogSlab::<3>::from_state(st).unwrap();
-    let mut y: [Vec<f64>; 3] = Default::default();
-    for k in 0..=steps {
-        if k > 0 {
-            e.advance(1);
+/// `[y_x, y_y, y_z](t_k)` at every step `k = 0..=steps` of one replica of
+/// engine `$engine` (`EnskogSlab::<3>` or `Engine::<3>`, built by `$new`):
+/// warm-up, the drift set through the checkpoint state, then one state per
+/// step. With the Boltzmann engine (specular walls) `y_y` is not a
+/// relaxation (the walls reverse `v_y`); only `x` and `z` are used there.
+macro_rules! drift_curves {
+    ($engine:ty, $new:expr, $steps:expr) => {{
+        let mut e: $engine = $new;
+        e.advance(warmup_steps());
+        let mut st = e.state();
+        set_initial(&mut st.gas, &mut st.impurities);
+        if let Some(g) = gmax_override() {
+            st.gmax.fill(g);
+            st.gmax0.fill(g);
         }
-        let st = e.state();
-        let r = drift_ratios(&st.gas, &st.impurities);
-        for a in 0..3 {
-            y[a].push(r[a]);
+        let mut e = <$engine>::from_state(st).unwrap();
+        let mut y: [Vec<f64>; 3] = Default::default();
+        for k in 0..=$steps {
+            if k > 0 {
+                e.advance(1);
+            }
+            let st = e.state();
+            let r = drift_ratios(&st.gas, &st.impurities);
+            for a in 0..3 {
+                y[a].push(r[a]);
+            }
         }
-    }
-    y
+        y
+    }};
 }
 
-/// The same with the Boltzmann engine (specular walls: `y_y` is not a
-/// relaxation there, the walls reverse `v_y`; only `x` and `z` are used).
+fn enskog_curves(cfg: &DsmcConfig, seed: u64, steps: usize) -> [Vec<f64>; 3] {
+    drift_curves!(
+        EnskogSlab<3>,
+        EnskogSlab::<3>::new(cfg, EnskogOptions { periodic: true }, seed).unwrap(),
+        steps
+    )
+}
+
 fn boltzmann_curves(cfg: &DsmcConfig, seed: u64, steps: usize) -> [Vec<f64>; 3] {
-    let mut e = Engine::<3>::new(cfg, seed).unwrap();
-    e.advance(warmup_steps());
-    let mut st = e.state();
-    set_initial(&mut st.gas, &mut st.impurities);
-    if let Some(g) = gmax_override() {
-        st.gmax.fill(g);
-        st.gmax0.fill(g);
-    }
-    let mut e = Engine::<3>::from_state(st).unwrap();
-    let mut y: [Vec<f64>; 3] = Default::default();
-    for k in 0..=steps {
-        if k > 0 {
-            e.advance(1);
-        }
-        let st = e.state();
-        let r = drift_ratios(&st.gas, &st.impurities);
-        for a in 0..3 {
-            y[a].push(r[a]);
-        }
-    }
-    y
+    drift_curves!(Engine<3>, Engine::<3>::new(cfg, seed).unwrap(), steps)
 }
 
 /// Engine of a series.

@@ -35,7 +35,7 @@ use super::{
 };
 use crate::diffusion::SonineApproximation;
 use crate::diffusion::sonine_order::{
-    MAX_ORDER, MAXP, check_order, collision_elements, gauss_hermite_normal, sonine_all,
+    MAXP, check_order, collision_elements, gauss_hermite_normal, sonine_all,
 };
 use crate::error::Result;
 use crate::gas::transport::CumulantCorrection;
@@ -43,10 +43,8 @@ use granseg_core::numerics::{gauss_legendre, integrate};
 use granseg_core::{CoreError, Dimension, Mechanics};
 use std::f64::consts::PI;
 
-pub use crate::diffusion::sonine_order::MIN_ORDER;
-
-/// Highest supported order (that of the dilute solver).
-pub const MAX_ENSKOG_ORDER: usize = MAX_ORDER;
+/// The supported orders `N`: those of the dilute solver.
+pub use crate::diffusion::sonine_order::{MAX_ORDER, MIN_ORDER};
 
 const D: f64 = 3.0;
 const M: f64 = 1.5;
@@ -249,7 +247,7 @@ fn singular(mech: &Mechanics, phi: f64, order: usize) -> crate::TheoryError {
 /// the raw mass-flux coefficients `(J_n0, J_n, J_T)` of the order-`N` solution.
 ///
 /// Errors: `d != 3` (the non-local cubature is written for spheres), `order` outside
-/// `[MIN_ORDER, MAX_ENSKOG_ORDER]`, `phi` outside `(0, 0.5)`, invalid mechanics (each named);
+/// `[MIN_ORDER, MAX_ORDER]`, `phi` outside `(0, 0.5)`, invalid mechanics (each named);
 /// a singular collision matrix ([`crate::TheoryError::NoSolution`]).
 pub fn diffusion_coefficients(
     mech: &Mechanics,
