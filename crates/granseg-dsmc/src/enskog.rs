@@ -1658,228 +1658,64 @@ impl<const D: usize> EnskogSlab<D> {
                     }
                     Err(_) => mean.round() as u64,
                 };
-                // The candidates in batches of `BATCH` (`dsmc_enskog.md` 11.2):
-                // (1) the velocity-independent draws of every candidate of the
-                // batch (kind, first particle, partner word; for a binned gas
-                // boundary candidate also the bin, `u`, the partner cell and
-                // `j`: positions, counts and tables do not change during the
-                // cell's collisions); (2) for the binned gas boundary
-                // candidates, the pre-test on the velocities at the start of
-                // the batch, without branches; (3) every candidate in order:
-                // a binned gas boundary candidate that failed (2) is rejected
-                // unless its `i` or `j` collided earlier in the batch (then it
-                // is tested again on the current velocities); the others are
-                // tested as before. The decisions are those of the sequential
-                // loop; only the assignment of the random words differs. The
-                // uniform proposal (and d = 2) uses batches of one candidate
-                // (its random words in the order of the sequential loop).
+                // The candidates (`dsmc_enskog.md` 11.2, 12.1). Binned gas
+                // boundary and binned impurity candidates are gathered in
+                // batches of up to `BATCH` consecutive candidates: (1) the
+                // velocity-independent draws (kind, first particle, partner
+                // word; for a gas boundary candidate also the bin, `u`, the
+                // partner cell and `j`: positions, counts and tables do not
+                // change during the cell's collisions); (2) for the gas
+                // boundary candidates, the pre-test on the velocities at the
+                // start of the batch, without branches; (3) every candidate of
+                // the batch in order: a gas boundary candidate that failed (2)
+                // is rejected unless its `i` or `j` collided earlier in the
+                // batch (then it is tested again on the current velocities).
+                // Every other candidate (interior, uniform proposal, d = 2)
+                // first completes the pending batch, then is tested on its own
+                // (sequential loop). The decisions are those of the sequential
+                // loop; only the assignment of the random words differs (the
+                // uniform proposal's words are in the order of the sequential
+                // loop).
                 let nb_gas = bins_gas.lo.len();
-                let batch_len = if binned { BATCH as u64 } else { 1 };
-                let mut start = 0u64;
-                while start < ncand {
-                    let kb = (ncand - start).min(batch_len) as usize;
-                    start += kb as u64;
-                    // candidates to test in phase (3), one bit each
-                    let mut todo = 0u32;
-                    for q in 0..kb {
-                        let mut u = unit(rng.next_u64()) * total;
-                        let mut kind = last_kind;
-                        for (qq, r) in kinds.iter().enumerate() {
-                            if u < *r {
-                                kind = qq;
-                                break;
-                            }
-                            u -= r;
-                        }
-                        // given the kind, u is uniform in [0, kinds[kind]): it also
-                        // draws the first particle, uniformly among the kind's
-                        // kind_n (one random word less per candidate)
-                        let li = ((u * kind_scale[kind]) as i64 as usize)
-                            .min(kind_n[kind].saturating_sub(1));
-                        let r = rng.next_u64();
-                        let bc = &mut batch[q];
-                        bc.kind = kind;
-                        bc.li = li;
-                        bc.r = r;
-                        bc.j = usize::MAX;
-                        if kind < 2 {
-                            self.totals.candidates += 1;
-                        }
-                        if !(binned && kind == 1) {
-                            todo |= 1 << q;
+                // the pending batch: `kb` candidates, `todo` those to test in (3)
+                let mut kb = 0usize;
+                let mut todo = 0u32;
+                // gas collision of the pair (i, j): (i, j, s or h = (s.g) s,
+                // s_y, whether s), s the unit vector from j to i
+                macro_rules! collide_gas {
+                    ($i:expr, $j:expr, $hv:expr, $sy:expr, $is_unit:expr) => {{
+                        let (i, j) = ($i, $j);
+                        let (vi, vj) = (gv.at(i), gv.at(j));
+                        let yi = gy[i] as f64;
+                        let yj = yi - $sy;
+                        let (mut a, mut b) = (vi, vj);
+                        dissipated += if $is_unit {
+                            collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &$hv)
                         } else {
-                            let i = gsplit + li;
-                            let (bin, u) = bins_gas.sample(c, rng.next_u64());
-                            let yi = gy[i] as f64;
-                            bc.i = i;
-                            bc.u = u;
-                            bc.yi = yi;
-                            bc.cb = c * nb_gas + bin;
-                            if let Some(cj) = self.cell_at(yi - u) {
-                                if let Some((j, nj)) =
-                                    gas_partner(gbase, gcount, cj, (cj == c).then_some(i), r)
-                                {
-                                    bc.j = j;
-                                    bc.nj = nj;
-                                }
-                            } else {
-                                self.totals.beyond_wall += 1;
+                            collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &$hv, true)
+                        };
+                        gv.put(i, &a);
+                        gv.put(j, &b);
+                        self.totals.collisions += 1;
+                        rates[c * rs] += 1.0;
+                        if sampling {
+                            let (mut ei, mut ej) = (0.0, 0.0);
+                            for k in 0..D {
+                                ei += a[k] * a[k] - vi[k] * vi[k];
+                                ej += b[k] * b[k] - vj[k] * vj[k];
                             }
+                            let de = 0.25 * (ei - ej);
+                            let x = [a[1] - vi[1], a[0] - vi[0], de];
+                            add_segment(&mut coll, yj, yi, &x, dy, cells, h, half, periodic);
                         }
-                    }
-                    if binned {
-                        for (q, bc) in batch[..kb].iter().enumerate() {
-                            if bc.j == usize::MAX {
-                                continue;
-                            }
-                            let (vi, vj) = (gv.at(bc.i), gv.at(bc.j));
-                            let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
-                            let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-                            let x = half_unit(bc.r >> 32) * bins_gas.major[bc.cb] * gm;
-                            let pre = bc.nj as f64 * bins_gas.chim[bc.cb];
-                            let pass = (x * x < pre * pre * g2) | (g2 > gm * gm);
-                            todo |= u32::from(pass) << q;
-                        }
-                    }
-                    while todo != 0 {
-                        let q = todo.trailing_zeros() as usize;
-                        todo &= todo - 1;
-                        let (kind, li, r) = (batch[q].kind, batch[q].li, batch[q].r);
-                        if kind < 2 {
-                            // (i, j, s or h = (s.g) s, s_y, whether s), s the unit
-                            // vector from j to i
-                            let (i, j, hv, sy, is_unit) = if kind == 0 {
-                                // interior: the partner is in c whatever s; draw j,
-                                // accept with |g|/g_max, then s with density ~ |s.g|
-                                let i = g0 + li;
-                                let Some((j, _)) = gas_partner(gbase, gcount, c, Some(i), r) else {
-                                    continue;
-                                };
-                                let (vi, vj) = (gv.at(i), gv.at(j));
-                                let mut g = [0.0; D];
-                                let mut g2 = 0.0;
-                                for k in 0..D {
-                                    g[k] = vi[k] - vj[k];
-                                    g2 += g[k] * g[k];
-                                }
-                                let lim = half_unit(r >> 32) * gm;
-                                if g2 > gm * gm {
-                                    self.totals.violations += 1;
-                                    viol_g[c] = viol_g[c].max(g2.sqrt());
-                                } else if lim * lim >= g2 {
-                                    continue;
-                                }
-                                if binned {
-                                    let (hv, sy) = interior_impulse(&g, g2, rng);
-                                    (i, j, hv, sy, false)
-                                } else {
-                                    let mut s = contact_direction(&g, g2, rng);
-                                    for x in s.iter_mut() {
-                                        *x = -*x;
-                                    }
-                                    (i, j, s, s[1], true)
-                                }
-                            } else if binned {
-                                let bc = &batch[q];
-                                let (i, j, u, yi, nj, cb) = (bc.i, bc.j, bc.u, bc.yi, bc.nj, bc.cb);
-                                // passed the pre-test of (2) or collided since: test
-                                // on the current velocities
-                                let (vi, vj) = (gv.at(i), gv.at(j));
-                                let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
-                                let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-                                if g2 > gm * gm {
-                                    self.totals.violations += 1;
-                                    viol_g[c] = viol_g[c].max(g2.sqrt());
-                                }
-                                // pre-test without square roots or the midpoint cell:
-                                // chi(mid) H <= chi^ M' |g|
-                                let x = half_unit(r >> 32) * bins_gas.major[cb] * gm;
-                                let pre = nj as f64 * bins_gas.chim[cb];
-                                if x * x >= pre * pre * g2 {
-                                    continue;
-                                }
-                                let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
-                                let num = chi[cm] * nj as f64;
-                                let Some(hv) = boundary_contact::<D>(
-                                    &g,
-                                    u,
-                                    num,
-                                    x,
-                                    bins_gas.major[cb] * gm,
-                                    pre * pre,
-                                    rng,
-                                ) else {
-                                    continue;
-                                };
-                                (i, j, hv, u, false)
-                            } else {
-                                let s: [f64; D] = uniform_direction(rng);
-                                let i = gsplit + li;
-                                let yi = gy[i] as f64;
-                                let Some(cj) = self.cell_at(yi - s[1]) else {
-                                    self.totals.beyond_wall += 1;
-                                    continue;
-                                };
-                                let Some((j, nj)) =
-                                    gas_partner(gbase, gcount, cj, (cj == c).then_some(i), r)
-                                else {
-                                    continue;
-                                };
-                                let (vi, vj) = (gv.at(i), gv.at(j));
-                                let mut sg = 0.0;
-                                for k in 0..D {
-                                    sg += s[k] * (vi[k] - vj[k]);
-                                }
-                                if sg >= 0.0 {
-                                    continue;
-                                }
-                                let cm = self.cell_at(yi - 0.5 * s[1]).unwrap_or(c);
-                                let num = chi[cm] * nj as f64;
-                                let den = chimax[c] * nmax[c];
-                                let lim = half_unit(r >> 32) * den * gm;
-                                if -sg > gm {
-                                    self.totals.violations += 1;
-                                    viol_g[c] = viol_g[c].max(-sg);
-                                    if lim >= num * gm {
-                                        continue;
-                                    }
-                                } else if lim >= num * (-sg) {
-                                    continue;
-                                }
-                                (i, j, s, s[1], true)
-                            };
-                            let (vi, vj) = (gv.at(i), gv.at(j));
-                            let yi = gy[i] as f64;
-                            let yj = yi - sy;
-                            let (mut a, mut b) = (vi, vj);
-                            dissipated += if is_unit {
-                                collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &hv)
-                            } else {
-                                collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &hv, true)
-                            };
-                            gv.put(i, &a);
-                            gv.put(j, &b);
-                            // binned gas boundary candidates later in the batch
-                            // that involve i or j: tested in (3) whatever (2) said
-                            for (q2, b2) in batch[..kb].iter().enumerate().skip(q + 1) {
-                                let hit = (b2.i == i) | (b2.i == j) | (b2.j == i) | (b2.j == j);
-                                if b2.j != usize::MAX && hit {
-                                    todo |= 1 << q2;
-                                }
-                            }
-                            self.totals.collisions += 1;
-                            rates[c * rs] += 1.0;
-                            if sampling {
-                                let (mut ei, mut ej) = (0.0, 0.0);
-                                for k in 0..D {
-                                    ei += a[k] * a[k] - vi[k] * vi[k];
-                                    ej += b[k] * b[k] - vj[k] * vj[k];
-                                }
-                                let de = 0.25 * (ei - ej);
-                                let x = [a[1] - vi[1], a[0] - vi[0], de];
-                                add_segment(&mut coll, yj, yi, &x, dy, cells, h, half, periodic);
-                            }
-                        } else {
+                    }};
+                }
+                // an impurity candidate of kind `$kind` (species `(kind - 2)/2`,
+                // interior if `kind` is even)
+                macro_rules! impurity {
+                    ($kind:expr, $li:expr, $r:expr) => {
+                        'imp: {
+                            let (kind, li, r) = ($kind, $li, $r);
                             let k = (kind - 2) / 2;
                             let interior = (kind - 2).is_multiple_of(2);
                             self.totals.impurity_candidates += 1;
@@ -1900,7 +1736,7 @@ impl<const D: usize> EnskogSlab<D> {
                                 if g2 > gmk * gmk {
                                     viol_0[c * ns + k] = viol_0[c * ns + k].max(g2.sqrt());
                                 } else if lim * lim >= g2 {
-                                    continue;
+                                    break 'imp;
                                 }
                                 if binned {
                                     (i, j, interior_impulse(&g, g2, rng).0, false)
@@ -1917,10 +1753,10 @@ impl<const D: usize> EnskogSlab<D> {
                                 let (bin, u) = bk.sample(c, rng.next_u64());
                                 let yi = iy[i] as f64;
                                 let Some(cj) = self.cell_at(yi - u) else {
-                                    continue;
+                                    break 'imp;
                                 };
                                 let Some((j, nj)) = gas_partner(gbase, gcount, cj, None, r) else {
-                                    continue;
+                                    break 'imp;
                                 };
                                 let (vi, vj) = (iv.at(i), gv.at(j));
                                 let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
@@ -1932,7 +1768,7 @@ impl<const D: usize> EnskogSlab<D> {
                                 let x = half_unit(r >> 32) * bk.major[cb] * gmk;
                                 let pre = nj as f64 * bk.chim[cb];
                                 if x * x >= pre * pre * g2 {
-                                    continue;
+                                    break 'imp;
                                 }
                                 let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
                                 let num = chi0[cm * ns + k] * nj as f64;
@@ -1945,7 +1781,7 @@ impl<const D: usize> EnskogSlab<D> {
                                     pre * pre,
                                     rng,
                                 ) else {
-                                    continue;
+                                    break 'imp;
                                 };
                                 (i, j, hv, false)
                             } else {
@@ -1954,10 +1790,10 @@ impl<const D: usize> EnskogSlab<D> {
                                 let yi = iy[i] as f64;
                                 let sk = self.sigma0[k];
                                 let Some(cj) = self.cell_at(yi - sk * s[1]) else {
-                                    continue;
+                                    break 'imp;
                                 };
                                 let Some((j, nj)) = gas_partner(gbase, gcount, cj, None, r) else {
-                                    continue;
+                                    break 'imp;
                                 };
                                 let (vi, vj) = (iv.at(i), gv.at(j));
                                 let mut sg = 0.0;
@@ -1965,7 +1801,7 @@ impl<const D: usize> EnskogSlab<D> {
                                     sg += s[kk] * (vi[kk] - vj[kk]);
                                 }
                                 if sg >= 0.0 {
-                                    continue;
+                                    break 'imp;
                                 }
                                 let cm = self.cell_at(yi - 0.5 * sk * s[1]).unwrap_or(c);
                                 let num = chi0[cm * ns + k] * nj as f64;
@@ -1974,10 +1810,10 @@ impl<const D: usize> EnskogSlab<D> {
                                 if -sg > gmk {
                                     viol_0[c * ns + k] = viol_0[c * ns + k].max(-sg);
                                     if lim >= num * gmk {
-                                        continue;
+                                        break 'imp;
                                     }
                                 } else if lim >= num * (-sg) {
-                                    continue;
+                                    break 'imp;
                                 }
                                 (i, j, s, true)
                             };
@@ -1993,7 +1829,206 @@ impl<const D: usize> EnskogSlab<D> {
                             self.totals.impurity_collisions += 1;
                             rates[c * rs + 3 + 3 * k] += 1.0;
                         }
+                    };
+                }
+                // steps (2) and (3) of the pending batch of `kb` candidates (the
+                // caller empties it)
+                macro_rules! flush {
+                    () => {{
+                        for (q, bc) in batch[..kb].iter().enumerate() {
+                            if bc.j == usize::MAX {
+                                continue;
+                            }
+                            let (vi, vj) = (gv.at(bc.i), gv.at(bc.j));
+                            let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
+                            let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+                            let x = half_unit(bc.r >> 32) * bins_gas.major[bc.cb] * gm;
+                            let pre = bc.nj as f64 * bins_gas.chim[bc.cb];
+                            let pass = (x * x < pre * pre * g2) | (g2 > gm * gm);
+                            todo |= u32::from(pass) << q;
+                        }
+                        while todo != 0 {
+                            let q = todo.trailing_zeros() as usize;
+                            todo &= todo - 1;
+                            let bc = batch[q];
+                            if bc.kind != 1 {
+                                impurity!(bc.kind, bc.li, bc.r);
+                                continue;
+                            }
+                            let (i, j, u, yi, nj, cb) = (bc.i, bc.j, bc.u, bc.yi, bc.nj, bc.cb);
+                            // passed the pre-test of (2) or collided since: test
+                            // on the current velocities
+                            let (vi, vj) = (gv.at(i), gv.at(j));
+                            let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
+                            let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+                            if g2 > gm * gm {
+                                self.totals.violations += 1;
+                                viol_g[c] = viol_g[c].max(g2.sqrt());
+                            }
+                            // pre-test without square roots or the midpoint cell:
+                            // chi(mid) H <= chi^ M' |g|
+                            let x = half_unit(bc.r >> 32) * bins_gas.major[cb] * gm;
+                            let pre = nj as f64 * bins_gas.chim[cb];
+                            if x * x >= pre * pre * g2 {
+                                continue;
+                            }
+                            let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
+                            let num = chi[cm] * nj as f64;
+                            let Some(hv) = boundary_contact::<D>(
+                                &g,
+                                u,
+                                num,
+                                x,
+                                bins_gas.major[cb] * gm,
+                                pre * pre,
+                                rng,
+                            ) else {
+                                continue;
+                            };
+                            collide_gas!(i, j, hv, u, false);
+                            // gas boundary candidates later in the batch that
+                            // involve i or j: tested in (3) whatever (2) said
+                            for (q2, b2) in batch[..kb].iter().enumerate().skip(q + 1) {
+                                let hit = (b2.i == i) | (b2.i == j) | (b2.j == i) | (b2.j == j);
+                                if b2.j != usize::MAX && hit {
+                                    todo |= 1 << q2;
+                                }
+                            }
+                        }
+                    }};
+                }
+                for _ in 0..ncand {
+                    let mut u = unit(rng.next_u64()) * total;
+                    let mut kind = last_kind;
+                    for (qq, r) in kinds.iter().enumerate() {
+                        if u < *r {
+                            kind = qq;
+                            break;
+                        }
+                        u -= r;
                     }
+                    // given the kind, u is uniform in [0, kinds[kind]): it also
+                    // draws the first particle, uniformly among the kind's
+                    // kind_n (one random word less per candidate)
+                    let li = ((u * kind_scale[kind]) as i64 as usize)
+                        .min(kind_n[kind].saturating_sub(1));
+                    let r = rng.next_u64();
+                    if kind < 2 {
+                        self.totals.candidates += 1;
+                    }
+                    if binned && kind != 0 {
+                        // (1): into the batch
+                        let bc = &mut batch[kb];
+                        bc.kind = kind;
+                        bc.li = li;
+                        bc.r = r;
+                        bc.j = usize::MAX;
+                        if kind != 1 {
+                            todo |= 1 << kb;
+                        } else {
+                            let i = gsplit + li;
+                            let (bin, u) = bins_gas.sample(c, rng.next_u64());
+                            let yi = gy[i] as f64;
+                            bc.i = i;
+                            bc.u = u;
+                            bc.yi = yi;
+                            bc.cb = c * nb_gas + bin;
+                            if let Some(cj) = self.cell_at(yi - u) {
+                                if let Some((j, nj)) =
+                                    gas_partner(gbase, gcount, cj, (cj == c).then_some(i), r)
+                                {
+                                    bc.j = j;
+                                    bc.nj = nj;
+                                }
+                            } else {
+                                self.totals.beyond_wall += 1;
+                            }
+                        }
+                        kb += 1;
+                        if kb == BATCH {
+                            flush!();
+                            kb = 0;
+                        }
+                        continue;
+                    }
+                    // the sequential loop: complete the pending batch first
+                    if kb > 0 {
+                        flush!();
+                        kb = 0;
+                    }
+                    if kind >= 2 {
+                        impurity!(kind, li, r);
+                    } else if kind == 0 {
+                        // interior: the partner is in c whatever s; draw j,
+                        // accept with |g|/g_max, then s with density ~ |s.g|
+                        let i = g0 + li;
+                        let Some((j, _)) = gas_partner(gbase, gcount, c, Some(i), r) else {
+                            continue;
+                        };
+                        let (vi, vj) = (gv.at(i), gv.at(j));
+                        let mut g = [0.0; D];
+                        let mut g2 = 0.0;
+                        for k in 0..D {
+                            g[k] = vi[k] - vj[k];
+                            g2 += g[k] * g[k];
+                        }
+                        let lim = half_unit(r >> 32) * gm;
+                        if g2 > gm * gm {
+                            self.totals.violations += 1;
+                            viol_g[c] = viol_g[c].max(g2.sqrt());
+                        } else if lim * lim >= g2 {
+                            continue;
+                        }
+                        if binned {
+                            let (hv, sy) = interior_impulse(&g, g2, rng);
+                            collide_gas!(i, j, hv, sy, false);
+                        } else {
+                            let mut s = contact_direction(&g, g2, rng);
+                            for x in s.iter_mut() {
+                                *x = -*x;
+                            }
+                            collide_gas!(i, j, s, s[1], true);
+                        }
+                    } else {
+                        // uniform proposal
+                        let s: [f64; D] = uniform_direction(rng);
+                        let i = gsplit + li;
+                        let yi = gy[i] as f64;
+                        let Some(cj) = self.cell_at(yi - s[1]) else {
+                            self.totals.beyond_wall += 1;
+                            continue;
+                        };
+                        let Some((j, nj)) =
+                            gas_partner(gbase, gcount, cj, (cj == c).then_some(i), r)
+                        else {
+                            continue;
+                        };
+                        let (vi, vj) = (gv.at(i), gv.at(j));
+                        let mut sg = 0.0;
+                        for k in 0..D {
+                            sg += s[k] * (vi[k] - vj[k]);
+                        }
+                        if sg >= 0.0 {
+                            continue;
+                        }
+                        let cm = self.cell_at(yi - 0.5 * s[1]).unwrap_or(c);
+                        let num = chi[cm] * nj as f64;
+                        let den = chimax[c] * nmax[c];
+                        let lim = half_unit(r >> 32) * den * gm;
+                        if -sg > gm {
+                            self.totals.violations += 1;
+                            viol_g[c] = viol_g[c].max(-sg);
+                            if lim >= num * gm {
+                                continue;
+                            }
+                        } else if lim >= num * (-sg) {
+                            continue;
+                        }
+                        collide_gas!(i, j, s, s[1], true);
+                    }
+                }
+                if kb > 0 {
+                    flush!();
                 }
             }
             rates[c * rs + 1] += dissipated;
