@@ -413,13 +413,18 @@ struct Candidate {
     r: u64,
     /// Binned gas boundary candidates: first particle (slot), partner slot
     /// (`usize::MAX`: none, the candidate is void), partner displacement `u`,
-    /// `y_i`, possible partners `N_j`, bin entry `c * bins + bin`.
+    /// `y_i`, possible partners `N_j`, bin entry `c * bins + bin`, the
+    /// acceptance variable `x = U den` and the factors `k = N_j chi^`, `kb2 =
+    /// k^2 (1 - t^2)/pi^2` of [`envelope_pretest`].
     i: usize,
     j: usize,
     u: f64,
     yi: f64,
     nj: usize,
     cb: usize,
+    x: f64,
+    k: f64,
+    kb2: f64,
 }
 
 const PURPOSE_CELL: u64 = 1;
@@ -561,8 +566,8 @@ struct PartnerBins {
     sigma: f64,
     /// `cells x bins`: the majorant `N^ chi^ M'` of the bin.
     major: Vec<f64>,
-    /// `cells x bins`: `chi^ M'` of the bin (the cheap pre-test).
-    chim: Vec<f64>,
+    /// `cells x bins`: `chi^` of the bin (the pre-test [`envelope_pretest`]).
+    chi: Vec<f64>,
     /// `cells x bins`: alias table (probability of keeping the column, alias),
     /// and `1/p`, `1/(1 - p)` (0 where infinite) for the position in the bin.
     prob: Vec<f64>,
@@ -607,7 +612,7 @@ impl PartnerBins {
         let cells = counts.len();
         let nb = self.lo.len();
         self.major.resize(cells * nb, 0.0);
-        self.chim.resize(cells * nb, 0.0);
+        self.chi.resize(cells * nb, 0.0);
         self.prob.resize(cells * nb, 0.0);
         self.alias.resize(cells * nb, 0);
         self.inv_keep.resize(cells * nb, 0.0);
@@ -646,7 +651,7 @@ impl PartnerBins {
                 }
                 let m = nmax as f64 * chimax * self.mbound[b];
                 self.major[c * nb + b] = m;
-                self.chim[c * nb + b] = chimax * self.mbound[b];
+                self.chi[c * nb + b] = chimax;
                 w[b] = self.width[b] / self.sigma * m;
                 tot += w[b];
             }
@@ -709,12 +714,16 @@ impl PartnerBins {
         let q = (((r >> 32) * nb as u64) >> 32) as usize;
         let f = half_unit(r);
         let e = c * nb + q;
-        let p = self.prob[e];
-        let (b, frac) = if f < p {
-            (q, f * self.inv_keep[e])
-        } else {
-            (self.alias[e] as usize, (f - p) * self.inv_alias[e])
-        };
+        let (p, alias, ik, ia) = (
+            self.prob[e],
+            self.alias[e] as usize,
+            self.inv_keep[e],
+            self.inv_alias[e],
+        );
+        // both outcomes loaded, then selected (no branch on the random decision)
+        let keep = f < p;
+        let b = if keep { q } else { alias };
+        let frac = (f - if keep { 0.0 } else { p }) * if keep { ik } else { ia };
         (b, self.lo[b] + frac.min(1.0) * self.width[b])
     }
 }
@@ -744,15 +753,34 @@ fn gas_partner(
     })
 }
 
+/// Whether a binned boundary candidate may be accepted (`dsmc_enskog.md`
+/// 12.2): `false` only if `x >= k H`, `H = (-t g_y)_+ + sqrt(1 - t^2)
+/// |g_perp|/pi` the envelope's azimuthal mean, `k = N_j chi^` (`chi^ >=
+/// chi(mid)`), so `k H >= chi(mid) N_j H >= chi(mid) N_j F`: a rejection that
+/// every accept path of [`boundary_contact`] would make with the same `x`.
+/// Without square roots or branches: with `d = x - k A_+`, may accept iff `d <
+/// 0` or `d^2 < kb2 |g_perp|^2`, `kb2 = k^2 (1 - t^2)/pi^2`.
+#[inline(always)]
+fn envelope_pretest(x: f64, k: f64, kb2: f64, t: f64, g: &[f64; 3]) -> bool {
+    let d = x - k * (-t * g[1]).max(0.0);
+    (d < 0.0) | (d * d < kb2 * (g[0] * g[0] + g[2] * g[2]))
+}
+
+/// `k^2 (1 - t^2)/pi^2` of [`envelope_pretest`].
+#[inline(always)]
+fn envelope_kb2(k: f64, t: f64) -> f64 {
+    k * k * (1.0 - t * t).max(0.0) * (std::f64::consts::FRAC_1_PI * std::f64::consts::FRAC_1_PI)
+}
+
 /// The d = 3 boundary candidate after its partner is drawn (`dsmc_enskog.md`
 /// sections 9.3 and 11.3): `g = v_i - v_j`, `t = s_y` (the drawn displacement
 /// over `sigma_ij`), `num_chi_nj = chi(mid) N_j`, `x = U den` with `U` uniform
 /// and `den = g_max N^ chi^ M''` of the bin. Accept with `chi N_j F/den` (`x <
 /// chi N_j F`), `F(A, b)` the exact azimuthal mean of `(-s.g)_+ = (A - b cos
 /// phi)_+` ([`azimuthal_mean`], `A = -t g_y`, `b = sqrt(1-t^2) |g_perp|`),
-/// in one of two exact ways. The caller has rejected `x >= sqrt(pre2) |g|`
-/// (the pre-test, `sqrt(pre2) = N_j chi^ M''`). If `chi N_j H` is at most `den`
-/// and `sqrt(pre2) |g|` (`H = A_+ + b/pi >= F`; nearly always, and always
+/// in one of two exact ways (the caller may have rejected with
+/// [`envelope_pretest`], which rejects only where both ways reject). If `chi
+/// N_j H` is at most `den` (`H = A_+ + b/pi >= F`; nearly always, and always
 /// when `M'' = M'`): accept with `chi N_j H/den`, draw the azimuth `phi` of
 /// `s_perp` about `g_perp` from the envelope `A_+ + b (-cos phi)_+` (uniform
 /// with weight `A_+`, `sin phi` uniform on the left half circle with weight
@@ -770,7 +798,6 @@ fn boundary_contact<const D: usize>(
     num_chi_nj: f64,
     x: f64,
     den: f64,
-    pre2: f64,
     rng: &mut Rng,
 ) -> Option<[f64; D]> {
     let rho = (1.0 - t * t).max(0.0).sqrt();
@@ -782,12 +809,11 @@ fn boundary_contact<const D: usize>(
     if x >= num_chi_nj * hh {
         return None;
     }
-    // chi N_j H <= den and below the pre-test's bound (nearly always): accept
-    // with chi N_j H/den (done), then phi from the envelope in one try, so
-    // F/H; otherwise with chi N_j F/den (A_+ <= F <= H: the arc cosine only in
-    // between), then phi until accepted
-    let nh = num_chi_nj * hh;
-    let once = nh <= den && nh * nh <= pre2 * (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+    // chi N_j H <= den (nearly always): accept with chi N_j H/den (done),
+    // then phi from the envelope in one try, so F/H; otherwise with chi N_j
+    // F/den (A_+ <= F <= H: the arc cosine only in between), then phi until
+    // accepted
+    let once = num_chi_nj * hh <= den;
     if !once && x >= num_chi_nj * ap && x >= num_chi_nj * azimuthal_mean(a, b) {
         return None;
     }
@@ -854,6 +880,115 @@ fn interior_impulse<const D: usize>(g: &[f64; D], g2: f64, rng: &mut Rng) -> ([f
         let sg: f64 = s.iter().zip(g).map(|(a, b)| a * b).sum();
         (s.map(|x| sg * x), -s[1])
     }
+}
+
+/// Cell of position `y` in the slab of width `h` (wrapped if periodic); `None`
+/// beyond a wall.
+#[inline(always)]
+fn cell_at(grid: &Grid, h: f64, periodic: bool, y: f64) -> Option<usize> {
+    let half = 0.5 * h;
+    if periodic {
+        let yy = y - h * ((y + half) / h).floor();
+        Some(grid.cell_of(yy))
+    } else if y < -half || y > half {
+        None
+    } else {
+        Some(grid.cell_of(y))
+    }
+}
+
+/// Step (1) of a batch (`dsmc_enskog.md` 11.2, 12.3) in a cell whose
+/// candidates are all binned gas boundary candidates (no interior particles,
+/// no impurity candidates): the same draws, in the same order, as the general
+/// loop of `collide_all` (kind uniform, which also draws the first particle;
+/// partner word; bin word), in a function of its own so that its tables stay
+/// in registers.
+struct BoundaryDraw<'a> {
+    /// Cell, its candidate rate (all gas boundary), the factor from the kind
+    /// uniform to a particle, the boundary particles (slots `split..split +
+    /// n_b`), `g_max`.
+    c: usize,
+    total: f64,
+    scale: f64,
+    split: usize,
+    n_b: usize,
+    gm: f64,
+    y: &'a [Real],
+    base: &'a [usize],
+    count: &'a [u32],
+    bins: &'a PartnerBins,
+    grid: &'a Grid,
+    h: f64,
+    periodic: bool,
+}
+
+impl BoundaryDraw<'_> {
+    /// Fills `batch` (one candidate per entry); returns the number of
+    /// candidates whose partner point is beyond a wall.
+    #[inline(never)]
+    fn fill(&self, rng: &mut Rng, batch: &mut [Candidate]) -> u64 {
+        let mut beyond = 0;
+        let nb = self.bins.lo.len();
+        let last = self.n_b.saturating_sub(1);
+        // two loops (the random draws, then the partner geometry): shorter
+        // dependency chains per loop body, so more candidates overlap
+        for bc in batch.iter_mut() {
+            let mut u = unit(rng.next_u64()) * self.total;
+            // the kind loop of the general path (a kind uniform rounded up to
+            // the total leaves it reduced by the total)
+            if u >= self.total {
+                u -= self.total;
+            }
+            let li = ((u * self.scale) as i64 as usize).min(last);
+            let r = rng.next_u64();
+            let (bin, u) = self.bins.sample(self.c, rng.next_u64());
+            bc.kind = 1;
+            bc.li = li;
+            bc.r = r;
+            bc.i = self.split + li;
+            bc.u = u;
+            bc.cb = self.c * nb + bin;
+        }
+        for bc in batch.iter_mut() {
+            let (i, u, r, cb) = (bc.i, bc.u, bc.r, bc.cb);
+            let yi = self.y[i] as f64;
+            bc.yi = yi;
+            bc.j = usize::MAX;
+            let Some(cj) = cell_at(self.grid, self.h, self.periodic, yi - u) else {
+                beyond += 1;
+                continue;
+            };
+            if let Some((j, nj)) =
+                gas_partner(self.base, self.count, cj, (cj == self.c).then_some(i), r)
+            {
+                bc.j = j;
+                bc.nj = nj;
+                bc.x = half_unit(r >> 32) * self.bins.major[cb] * self.gm;
+                bc.k = nj as f64 * self.bins.chi[cb];
+                bc.kb2 = envelope_kb2(bc.k, u);
+            }
+        }
+        beyond
+    }
+}
+
+/// Step (2) of a batch: bit `q` set if candidate `q` may be accepted on the
+/// current velocities ([`envelope_pretest`]) or has `|g| > g_max` (to be
+/// counted); void candidates and those of other kinds are left clear.
+#[inline(never)]
+fn pretest_mask<const D: usize>(batch: &[Candidate], v: &Columns<'_, D>, gm: f64) -> u32 {
+    let mut todo = 0u32;
+    for (q, bc) in batch.iter().enumerate() {
+        if bc.j == usize::MAX {
+            continue;
+        }
+        let (vi, vj) = (v.at(bc.i), v.at(bc.j));
+        let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
+        let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+        let pass = envelope_pretest(bc.x, bc.k, bc.kb2, bc.u, &g) | (g2 > gm * gm);
+        todo |= u32::from(pass) << q;
+    }
+    todo
 }
 
 /// Uniform double in `[0, 1)` from 32 random bits (the low 32 bits of `r`).
@@ -1388,16 +1523,7 @@ impl<const D: usize> EnskogSlab<D> {
     /// Cell of position `y` (wrapped if periodic); `None` beyond a wall.
     #[inline(always)]
     fn cell_at(&self, y: f64) -> Option<usize> {
-        let half = 0.5 * self.dv.h;
-        if self.opts.periodic {
-            let h = self.dv.h;
-            let yy = y - h * ((y + half) / h).floor();
-            Some(self.grid.cell_of(yy))
-        } else if y < -half || y > half {
-            None
-        } else {
-            Some(self.grid.cell_of(y))
-        }
+        cell_at(&self.grid, self.dv.h, self.opts.periodic, y)
     }
 
     /// One step: free flight, sort, kicks and non-local collisions cell by cell, sampling.
@@ -1765,22 +1891,17 @@ impl<const D: usize> EnskogSlab<D> {
                                     viol_0[c * ns + k] = viol_0[c * ns + k].max(g2.sqrt());
                                 }
                                 let cb = c * bk.lo.len() + bin;
-                                let x = half_unit(r >> 32) * bk.major[cb] * gmk;
-                                let pre = nj as f64 * bk.chim[cb];
-                                if x * x >= pre * pre * g2 {
+                                let den = bk.major[cb] * gmk;
+                                let x = half_unit(r >> 32) * den;
+                                let t = u / bk.sigma;
+                                let kk = nj as f64 * bk.chi[cb];
+                                if !envelope_pretest(x, kk, envelope_kb2(kk, t), t, &g) {
                                     break 'imp;
                                 }
                                 let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
                                 let num = chi0[cm * ns + k] * nj as f64;
-                                let Some(hv) = boundary_contact::<D>(
-                                    &g,
-                                    u / bk.sigma,
-                                    num,
-                                    x,
-                                    bk.major[cb] * gmk,
-                                    pre * pre,
-                                    rng,
-                                ) else {
+                                let Some(hv) = boundary_contact::<D>(&g, t, num, x, den, rng)
+                                else {
                                     break 'imp;
                                 };
                                 (i, j, hv, false)
@@ -1835,18 +1956,7 @@ impl<const D: usize> EnskogSlab<D> {
                 // caller empties it)
                 macro_rules! flush {
                     () => {{
-                        for (q, bc) in batch[..kb].iter().enumerate() {
-                            if bc.j == usize::MAX {
-                                continue;
-                            }
-                            let (vi, vj) = (gv.at(bc.i), gv.at(bc.j));
-                            let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
-                            let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-                            let x = half_unit(bc.r >> 32) * bins_gas.major[bc.cb] * gm;
-                            let pre = bc.nj as f64 * bins_gas.chim[bc.cb];
-                            let pass = (x * x < pre * pre * g2) | (g2 > gm * gm);
-                            todo |= u32::from(pass) << q;
-                        }
+                        todo |= pretest_mask(&batch[..kb], &gv, gm);
                         while todo != 0 {
                             let q = todo.trailing_zeros() as usize;
                             todo &= todo - 1;
@@ -1865,24 +1975,15 @@ impl<const D: usize> EnskogSlab<D> {
                                 self.totals.violations += 1;
                                 viol_g[c] = viol_g[c].max(g2.sqrt());
                             }
-                            // pre-test without square roots or the midpoint cell:
-                            // chi(mid) H <= chi^ M' |g|
-                            let x = half_unit(bc.r >> 32) * bins_gas.major[cb] * gm;
-                            let pre = nj as f64 * bins_gas.chim[cb];
-                            if x * x >= pre * pre * g2 {
+                            // the pre-test again (the velocities may have
+                            // changed since (2)), without the midpoint cell
+                            if !envelope_pretest(bc.x, bc.k, bc.kb2, u, &g) {
                                 continue;
                             }
                             let cm = self.cell_at(yi - 0.5 * u).unwrap_or(c);
                             let num = chi[cm] * nj as f64;
-                            let Some(hv) = boundary_contact::<D>(
-                                &g,
-                                u,
-                                num,
-                                x,
-                                bins_gas.major[cb] * gm,
-                                pre * pre,
-                                rng,
-                            ) else {
+                            let den = bins_gas.major[cb] * gm;
+                            let Some(hv) = boundary_contact::<D>(&g, u, num, bc.x, den, rng) else {
                                 continue;
                             };
                             collide_gas!(i, j, hv, u, false);
@@ -1897,7 +1998,34 @@ impl<const D: usize> EnskogSlab<D> {
                         }
                     }};
                 }
-                for _ in 0..ncand {
+                // only binned gas boundary candidates: step (1) by BoundaryDraw
+                let only_boundary =
+                    binned && kinds.iter().enumerate().all(|(q, &r)| q == 1 || r == 0.0);
+                let draw = BoundaryDraw {
+                    c,
+                    total,
+                    scale: kind_scale[1],
+                    split: gsplit,
+                    n_b,
+                    gm,
+                    y: gy,
+                    base: gbase,
+                    count: gcount,
+                    bins: &bins_gas,
+                    grid: &self.grid,
+                    h,
+                    periodic,
+                };
+                let mut left = if only_boundary { ncand } else { 0 };
+                while left > 0 {
+                    kb = left.min(BATCH as u64) as usize;
+                    left -= kb as u64;
+                    self.totals.candidates += kb as u64;
+                    self.totals.beyond_wall += draw.fill(rng, &mut batch[..kb]);
+                    flush!();
+                    kb = 0;
+                }
+                for _ in 0..if only_boundary { 0 } else { ncand } {
                     let mut u = unit(rng.next_u64()) * total;
                     let mut kind = last_kind;
                     for (qq, r) in kinds.iter().enumerate() {
@@ -1939,6 +2067,10 @@ impl<const D: usize> EnskogSlab<D> {
                                 {
                                     bc.j = j;
                                     bc.nj = nj;
+                                    let cb = bc.cb;
+                                    bc.x = half_unit(r >> 32) * bins_gas.major[cb] * gm;
+                                    bc.k = nj as f64 * bins_gas.chi[cb];
+                                    bc.kb2 = envelope_kb2(bc.k, u);
                                 }
                             } else {
                                 self.totals.beyond_wall += 1;
