@@ -350,42 +350,43 @@ impl Directions {
         }
     }
 
-    /// The next direction.
+    /// The next direction. The words of a refill are drawn here, inlined
+    /// into the caller, so that a caller's local generator stays in
+    /// registers ([`Directions::refill`] does not see it).
     #[inline(always)]
     fn take(&mut self, rng: &mut Rng) -> [f64; 3] {
-        if self.next == self.len {
-            self.refill(rng);
+        while self.next == self.len {
+            let r: [u64; DIRECTIONS] = std::array::from_fn(|_| rng.next_u64());
+            self.refill(&r);
         }
         let n = self.n[self.next];
         self.next += 1;
         n
     }
 
-    /// [`DIRECTIONS`] tries: the draws first, then the points (in lanes:
-    /// `u 2^-31 - 1` for the 32-bit word `u` is computed as the signed word
-    /// `u - 2^31` times `2^-31`, the same value, which converts in SIMD),
-    /// then the kept ones in order.
+    /// [`DIRECTIONS`] tries from the words `r` (drawn first), the points in
+    /// lanes (`u 2^-31 - 1` for the 32-bit word `u` is computed as the
+    /// signed word `u - 2^31` times `2^-31`, the same value, which converts
+    /// in SIMD), then the kept ones in order (none if no point falls inside
+    /// the unit disk: [`Directions::take`] draws again).
     #[inline(never)]
-    fn refill(&mut self, rng: &mut Rng) {
+    fn refill(&mut self, r: &[u64; DIRECTIONS]) {
         self.len = 0;
         self.next = 0;
         let scale = 1.0 / (1u64 << 31) as f64;
         let coord = |u: u32| (u ^ 0x8000_0000) as i32 as f64 * scale;
-        while self.len == 0 {
-            let r: [u64; DIRECTIONS] = std::array::from_fn(|_| rng.next_u64());
-            let (mut a, mut b) = ([0.0; DIRECTIONS], [0.0; DIRECTIONS]);
-            let (mut r2, mut f) = ([0.0; DIRECTIONS], [0.0; DIRECTIONS]);
-            for t in 0..DIRECTIONS {
-                a[t] = coord((r[t] >> 32) as u32);
-                b[t] = coord(r[t] as u32);
-                r2[t] = a[t] * a[t] + b[t] * b[t];
-                f[t] = 2.0 * (1.0 - r2[t]).max(0.0).sqrt();
-            }
-            for t in 0..DIRECTIONS {
-                // at most DIRECTIONS - 1 before the last try
-                self.n[self.len] = [a[t] * f[t], b[t] * f[t], 1.0 - 2.0 * r2[t]];
-                self.len += (r2[t] < 1.0) as usize;
-            }
+        let (mut a, mut b) = ([0.0; DIRECTIONS], [0.0; DIRECTIONS]);
+        let (mut r2, mut f) = ([0.0; DIRECTIONS], [0.0; DIRECTIONS]);
+        for t in 0..DIRECTIONS {
+            a[t] = coord((r[t] >> 32) as u32);
+            b[t] = coord(r[t] as u32);
+            r2[t] = a[t] * a[t] + b[t] * b[t];
+            f[t] = 2.0 * (1.0 - r2[t]).max(0.0).sqrt();
+        }
+        for t in 0..DIRECTIONS {
+            // at most DIRECTIONS - 1 before the last try
+            self.n[self.len] = [a[t] * f[t], b[t] * f[t], 1.0 - 2.0 * r2[t]];
+            self.len += (r2[t] < 1.0) as usize;
         }
     }
 }
@@ -394,7 +395,12 @@ impl Directions {
 /// vector `n` (uniform on the sphere).
 #[inline(always)]
 fn impulse_from_direction<const D: usize>(g: &[f64; D], g2: f64, n: &[f64; 3]) -> [f64; D] {
-    let gn = g2.sqrt();
+    impulse_with_norm(g, g2.sqrt(), n)
+}
+
+/// [`impulse_from_direction`] with `|g| = gn` given.
+#[inline(always)]
+fn impulse_with_norm<const D: usize>(g: &[f64; D], gn: f64, n: &[f64; 3]) -> [f64; D] {
     std::array::from_fn(|k| 0.5 * (g[k] - gn * n[k]))
 }
 
@@ -409,10 +415,59 @@ fn pair(r: u64, n: usize) -> (usize, usize) {
     (i, j)
 }
 
+/// Two distinct uniform indices `(i, j)` in `0..n` and a uniform `u` in
+/// `[0, 1)` from one 64-bit word `r` (`2 <= n <= 2^16`), by successive
+/// multiplication: `r n = i 2^64 + f1`, `f1 (n-1) = j' 2^64 + f2`,
+/// `j = j' + [j' >= i]`, `u = f2 2^-64` (its top 53 bits).
+///
+/// The `2^64` words map onto the `n (n-1)` pairs in runs of
+/// `2^64/(n(n-1))` words (to one word), so the pair probabilities are
+/// uniform to a relative `n (n-1) 2^-64` (the 32-bit halves of [`pair`]:
+/// `n 2^-32`), and given the pair, `u` is uniform on a grid of spacing
+/// `n (n-1) 2^-64 <= 2^-32` (the resolution of a 32-bit threshold).
+#[inline(always)]
+fn pair_and_unit(r: u64, n: usize) -> (usize, usize, f64) {
+    let a = r as u128 * n as u128;
+    let i = (a >> 64) as usize;
+    let b = (a as u64) as u128 * (n as u128 - 1);
+    let mut j = (b >> 64) as usize;
+    if j >= i {
+        j += 1;
+    }
+    (i, j, unit(b as u64))
+}
+
+/// Largest cell population for [`pair_and_unit`] (threshold resolution
+/// `n (n-1) 2^-64 <= 2^-32`); larger cells draw the pair and the threshold
+/// from two words ([`pair`], [`unit`]).
+const ONE_WORD_MAX: usize = 1 << 16;
+
+/// Candidates per batch of [`collide_cell`] in d = 3 (d = 2: batches of one,
+/// the random words in the order of the sequential loop).
+const BATCH: usize = 16;
+
+/// Kind of a gas-gas candidate in [`collide_cell`] (impurity species: `k`).
+const GAS: usize = usize::MAX;
+
 /// Collisions of one cell over one step. `gas`: gas velocities of the cell;
 /// `imp[k]`: velocities of species `k` in the cell; `gmax`: gas-gas
 /// majorant of `|g|` (raised when exceeded, for the next steps); `gmax0[k]`
 /// the impurity-gas majorants. `out0[k]` receives the impurity collisions.
+///
+/// The candidates are handled in batches of [`BATCH`] (d = 3;
+/// `docs/derivations/dsmc_performance.md` 13): (1) the random words of every
+/// candidate of the batch (kind, pair, acceptance threshold `u g_max`);
+/// (2) the gas-gas test `g^2 > g_max^2 or (u g_max)^2 < g^2` on the
+/// velocities at the start of the batch, without branches, into a bit mask
+/// (impurity candidates are always set); (3) the set bits in order: the
+/// candidate is tested again on the current velocities and, if accepted,
+/// collided; a gas-gas collision of `(i, j)` sets the bits of the later
+/// candidates of the batch that involve `i` or `j`. A candidate whose bit
+/// stays clear failed the test on velocities that are still its current
+/// ones, so every accept/reject decision is that of the sequential loop with
+/// the same random words; only the assignment of the (independent, uniform)
+/// words to the candidates differs, which leaves the Markov chain unchanged.
+/// (Impurity collisions change only the impurity: test-particle rule.)
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
     p: &CellParams,
@@ -457,93 +512,193 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
             Err(_) => mean.round() as u64,
         }
     };
+    // a local copy of the generator (kept in registers; written back at the end)
+    let rng_out = rng;
+    let mut local = rng_out.clone();
+    let rng = &mut local;
     let g_max = *gmax;
+    let gm2 = g_max * g_max;
     let mut g_max_new = g_max;
     let alpha = p.alpha;
     let only_gas = species.is_empty();
     // largest violating |g| per species (majorants are raised after the step)
     let mut vmax0 = vec![0.0f64; species.len()];
     let mut dirs = Directions::new();
-    for _ in 0..ncand {
-        let mut kind = usize::MAX;
-        if !only_gas {
-            let mut u = unit(rng.next_u64()) * total;
-            if u >= rate_g {
-                u -= rate_g;
-                kind = rates.len() - 1;
-                for (k, r) in rates.iter().enumerate() {
-                    if u < *r {
-                        kind = k;
-                        break;
+    let batch = if D == 3 { BATCH } else { 1 };
+    let one_word = D == 3 && n <= ONE_WORD_MAX;
+    // per candidate of the batch: kind, the gas pair (0, 0 for an impurity
+    // candidate), the impurity pair (impurity, gas partner) and (u g_max)^2
+    let mut kind = [GAS; BATCH];
+    let (mut gi, mut gj) = ([0u32; BATCH], [0u32; BATCH]);
+    let (mut ii, mut ij) = ([0usize; BATCH], [0usize; BATCH]);
+    let mut lim2 = [0.0f64; BATCH];
+    // (2): g^2 and |g| per candidate
+    let (mut g2s, mut gns) = ([0.0f64; BATCH], [0.0f64; BATCH]);
+    let mut left = ncand;
+    while left > 0 {
+        let kb = left.min(batch as u64) as usize;
+        left -= kb as u64;
+        // (1) the random words
+        let mut imp_mask = 0u32;
+        for q in 0..kb {
+            let mut k = GAS;
+            if !only_gas {
+                let mut u = unit(rng.next_u64()) * total;
+                if u >= rate_g {
+                    u -= rate_g;
+                    k = rates.len() - 1;
+                    for (kk, r) in rates.iter().enumerate() {
+                        if u < *r {
+                            k = kk;
+                            break;
+                        }
+                        u -= r;
                     }
-                    u -= r;
                 }
             }
+            kind[q] = k;
+            if k == GAS {
+                out.candidates += 1;
+                let (i, j, u) = if one_word {
+                    pair_and_unit(rng.next_u64(), n)
+                } else {
+                    let (i, j) = pair(rng.next_u64(), n);
+                    (i, j, unit(rng.next_u64()))
+                };
+                gi[q] = i as u32;
+                gj[q] = j as u32;
+                let lim = u * g_max;
+                lim2[q] = lim * lim;
+            } else {
+                out0[k].candidates += 1;
+                let r = rng.next_u64();
+                ii[q] = (((r >> 32) * imp[k].count() as u64) >> 32) as usize;
+                ij[q] = (((r & 0xFFFF_FFFF) * n as u64) >> 32) as usize;
+                let lim = unit(rng.next_u64()) * gmax0[k];
+                lim2[q] = lim * lim;
+                gi[q] = 0;
+                gj[q] = 0;
+                imp_mask |= 1 << q;
+            }
         }
-        if kind == usize::MAX {
-            out.candidates += 1;
-            let (i, j) = pair(rng.next_u64(), n);
-            let (vi, vj) = (gas.at(i), gas.at(j));
-            let mut g = [0.0; D];
-            let mut g2 = 0.0;
-            for k in 0..D {
-                g[k] = vi[k] - vj[k];
-                g2 += g[k] * g[k];
+        // (2) the gas-gas tests on the velocities at the start of the batch,
+        // over the whole batch (lanes past kb hold valid indices of earlier
+        // candidates and are masked out); |g| is kept for the candidates
+        // whose particles do not change before their turn
+        let mut todo = imp_mask;
+        // candidates whose particles may have changed since (2): tested again
+        let mut stale = !0u32;
+        if batch > 1 {
+            for q in 0..BATCH {
+                let (vi, vj) = (gas.at(gi[q] as usize), gas.at(gj[q] as usize));
+                let mut g2 = 0.0;
+                for k in 0..D {
+                    let g = vi[k] - vj[k];
+                    g2 += g * g;
+                }
+                g2s[q] = g2;
             }
-            let lim = unit(rng.next_u64()) * g_max;
-            if g2 > g_max * g_max {
-                out.violations += 1;
-                g_max_new = g_max_new.max(g2.sqrt());
-            } else if lim * lim >= g2 {
-                continue;
+            let mut pass = 0u32;
+            for q in 0..BATCH {
+                let g2 = g2s[q];
+                gns[q] = g2.sqrt();
+                // the complement of the rejection of (3) (NaN: not rejected)
+                let p = (g2 > gm2) | (lim2[q] < g2) | g2.is_nan();
+                pass |= u32::from(p) << q;
             }
-            let (mut a, mut b) = (vi, vj);
-            out.dissipated += if D == 3 {
-                let h = impulse_from_direction(&g, g2, &dirs.take(rng));
-                collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &h, true)
-            } else {
-                let s = contact_direction(&g, g2, rng);
-                collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &s)
-            };
-            gas.put(i, &a);
-            gas.put(j, &b);
-            out.collisions += 1;
+            todo |= pass & !imp_mask;
+            stale = imp_mask;
         } else {
-            let sp = &species[kind];
-            let o = &mut out0[kind];
-            o.candidates += 1;
-            let imps = &mut imp[kind];
-            let r = rng.next_u64();
-            let i = (((r >> 32) * imps.count() as u64) >> 32) as usize;
-            let j = (((r & 0xFFFF_FFFF) * n as u64) >> 32) as usize;
-            let (vi, vj) = (imps.at(i), gas.at(j));
-            let mut g = [0.0; D];
-            let mut g2 = 0.0;
-            for k in 0..D {
-                g[k] = vi[k] - vj[k];
-                g2 += g[k] * g[k];
-            }
-            let gm = gmax0[kind];
-            let lim = unit(rng.next_u64()) * gm;
-            if g2 > gm * gm {
-                o.violations += 1;
-                vmax0[kind] = vmax0[kind].max(g2.sqrt());
-            } else if lim * lim >= g2 {
-                continue;
-            }
-            let mut a = vi;
-            o.dissipated += if D == 3 {
-                let h = impulse_from_direction(&g, g2, &dirs.take(rng));
-                let mut b = vj;
-                collide_pair_h(&mut a, &mut b, sp.mass, 1.0, sp.alpha0, &h, false)
+            todo = 1;
+        }
+        let valid = (1u32 << kb) - 1;
+        todo &= valid;
+        // (3) the set bits in order
+        while todo != 0 {
+            let q = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            let k = kind[q];
+            if k == GAS {
+                let (i, j) = (gi[q] as usize, gj[q] as usize);
+                let (vi, vj) = (gas.at(i), gas.at(j));
+                let mut g = [0.0; D];
+                let mut g2 = 0.0;
+                for k in 0..D {
+                    g[k] = vi[k] - vj[k];
+                    g2 += g[k] * g[k];
+                }
+                // g^2 is that of (2) unless the candidate is stale
+                let gn = if stale & (1 << q) != 0 {
+                    if g2 > gm2 {
+                        out.violations += 1;
+                        g_max_new = g_max_new.max(g2.sqrt());
+                    } else if lim2[q] >= g2 {
+                        continue;
+                    }
+                    g2.sqrt()
+                } else {
+                    if g2 > gm2 {
+                        out.violations += 1;
+                        g_max_new = g_max_new.max(gns[q]);
+                    }
+                    gns[q]
+                };
+                let (mut a, mut b) = (vi, vj);
+                out.dissipated += if D == 3 {
+                    let h = impulse_with_norm(&g, gn, &dirs.take(rng));
+                    collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &h, true)
+                } else {
+                    let s = contact_direction(&g, g2, rng);
+                    collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &s)
+                };
+                gas.put(i, &a);
+                gas.put(j, &b);
+                out.collisions += 1;
+                // later candidates of the batch that involve i or j: tested
+                // again in (3) on the current velocities whatever (2) said
+                let (iu, ju) = (i as u32, j as u32);
+                let mut hit = 0u32;
+                for q2 in 0..BATCH {
+                    let h = (gi[q2] == iu) | (gi[q2] == ju) | (gj[q2] == iu) | (gj[q2] == ju);
+                    hit |= u32::from(h) << q2;
+                }
+                let hit = hit & valid & (!1u32 << q);
+                todo |= hit;
+                stale |= hit;
             } else {
-                let s = contact_direction(&g, g2, rng);
-                collide_test_particle(&mut a, &vj, sp.mass, 1.0, sp.alpha0, &s)
-            };
-            imps.put(i, &a);
-            o.collisions += 1;
+                let sp = &species[k];
+                let o = &mut out0[k];
+                let imps = &mut imp[k];
+                let (i, j) = (ii[q], ij[q]);
+                let (vi, vj) = (imps.at(i), gas.at(j));
+                let mut g = [0.0; D];
+                let mut g2 = 0.0;
+                for kk in 0..D {
+                    g[kk] = vi[kk] - vj[kk];
+                    g2 += g[kk] * g[kk];
+                }
+                let gm = gmax0[k];
+                if g2 > gm * gm {
+                    o.violations += 1;
+                    vmax0[k] = vmax0[k].max(g2.sqrt());
+                } else if lim2[q] >= g2 {
+                    continue;
+                }
+                let mut a = vi;
+                o.dissipated += if D == 3 {
+                    let h = impulse_from_direction(&g, g2, &dirs.take(rng));
+                    let mut b = vj;
+                    collide_pair_h(&mut a, &mut b, sp.mass, 1.0, sp.alpha0, &h, false)
+                } else {
+                    let s = contact_direction(&g, g2, rng);
+                    collide_test_particle(&mut a, &vj, sp.mass, 1.0, sp.alpha0, &s)
+                };
+                imps.put(i, &a);
+                o.collisions += 1;
+            }
         }
     }
+    *rng_out = local;
     *gmax = g_max_new;
     for (k, m) in vmax0.iter().enumerate() {
         if *m > gmax0[k] {
@@ -556,6 +711,213 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
 mod tests {
     use super::*;
     use granseg_core::rng::stream;
+
+    /// The sequential loop of the collisions of one cell (d = 3), the random
+    /// words of each batch of `BATCH` candidates drawn first as in
+    /// `collide_cell`, then every candidate tested in order on the current
+    /// velocities (no masks).
+    #[allow(clippy::too_many_arguments)]
+    fn sequential_reference<S: Velocities<3>>(
+        p: &CellParams,
+        species: &[SpeciesKernel],
+        gas: &mut S,
+        imp: &mut [S],
+        gmax: &mut f64,
+        gmax0: &mut [f64],
+        out: &mut CellOut,
+        out0: &mut [CellOut],
+        rng: &mut Rng,
+    ) {
+        let n = gas.count();
+        let nf = n as f64;
+        let rate_g = 0.5 * nf * (nf - 1.0) * p.w_over_dy * p.cross * *gmax;
+        let rates: Vec<f64> = species
+            .iter()
+            .enumerate()
+            .map(|(k, sp)| imp[k].count() as f64 * nf * p.w_over_dy * sp.cross * gmax0[k])
+            .collect();
+        let total = rate_g + rates.iter().sum::<f64>();
+        let x: f64 = Poisson::new(total * p.dt).unwrap().sample(rng);
+        let mut left = x as u64;
+        let g_max = *gmax;
+        let mut g_max_new = g_max;
+        let mut vmax0 = vec![0.0f64; species.len()];
+        let mut dirs = Directions::new();
+        while left > 0 {
+            let kb = left.min(BATCH as u64) as usize;
+            left -= kb as u64;
+            // (kind, i, j, threshold)
+            let mut c = Vec::new();
+            for _ in 0..kb {
+                let mut kind = GAS;
+                if !species.is_empty() {
+                    let mut u = unit(rng.next_u64()) * total;
+                    if u >= rate_g {
+                        u -= rate_g;
+                        kind = rates.len() - 1;
+                        for (k, r) in rates.iter().enumerate() {
+                            if u < *r {
+                                kind = k;
+                                break;
+                            }
+                            u -= r;
+                        }
+                    }
+                }
+                if kind == GAS {
+                    let (i, j, u) = pair_and_unit(rng.next_u64(), n);
+                    c.push((kind, i, j, u * g_max));
+                } else {
+                    let r = rng.next_u64();
+                    let i = (((r >> 32) * imp[kind].count() as u64) >> 32) as usize;
+                    let j = (((r & 0xFFFF_FFFF) * n as u64) >> 32) as usize;
+                    c.push((kind, i, j, unit(rng.next_u64()) * gmax0[kind]));
+                }
+            }
+            for (kind, i, j, lim) in c {
+                let (mi, gm, alpha) = if kind == GAS {
+                    (1.0, g_max, p.alpha)
+                } else {
+                    (species[kind].mass, gmax0[kind], species[kind].alpha0)
+                };
+                let vi = if kind == GAS {
+                    gas.at(i)
+                } else {
+                    imp[kind].at(i)
+                };
+                let vj = gas.at(j);
+                let g: [f64; 3] = std::array::from_fn(|k| vi[k] - vj[k]);
+                let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+                let o = if kind == GAS {
+                    &mut *out
+                } else {
+                    &mut out0[kind]
+                };
+                o.candidates += 1;
+                if g2 > gm * gm {
+                    o.violations += 1;
+                    if kind == GAS {
+                        g_max_new = g_max_new.max(g2.sqrt());
+                    } else {
+                        vmax0[kind] = vmax0[kind].max(g2.sqrt());
+                    }
+                } else if lim * lim >= g2 {
+                    continue;
+                }
+                let h = impulse_from_direction(&g, g2, &dirs.take(rng));
+                let (mut a, mut b) = (vi, vj);
+                o.dissipated += collide_pair_h(&mut a, &mut b, mi, 1.0, alpha, &h, kind == GAS);
+                o.collisions += 1;
+                if kind == GAS {
+                    gas.put(i, &a);
+                    gas.put(j, &b);
+                } else {
+                    imp[kind].put(i, &a);
+                }
+            }
+        }
+        *gmax = g_max_new;
+        for (k, m) in vmax0.iter().enumerate() {
+            gmax0[k] = gmax0[k].max(*m);
+        }
+    }
+
+    /// The batched candidate loop of `collide_cell` makes the decisions of
+    /// the sequential loop: a plain loop that draws each batch's words in the
+    /// same way and then tests every candidate in order on the current
+    /// velocities gives the same velocities, counts and majorants to the bit.
+    /// Small cells (3-14 gas particles, 1-4 impurities) with many candidates
+    /// per step, so that candidates of a batch often share a particle, and
+    /// majorants below the largest `|g|` (violations).
+    #[test]
+    fn batched_candidates_decide_as_the_sequential_loop() {
+        let species = [
+            SpeciesKernel {
+                mass: 2.0,
+                alpha0: 0.8,
+                cross: 1.3,
+            },
+            SpeciesKernel {
+                mass: 0.5,
+                alpha0: 1.0,
+                cross: 0.7,
+            },
+        ];
+        let mut checked = 0;
+        for t in 0..400u64 {
+            let mut rng = stream(11, t, 0, 0);
+            let n = 3 + (t % 12) as usize;
+            let ns = (t % 3) as usize;
+            let p = CellParams {
+                dt: 0.3,
+                w_over_dy: 4.0,
+                cross: 1.0,
+                alpha: if t % 2 == 0 { 1.0 } else { 0.9 },
+            };
+            let mut rv = || -> [f32; 3] {
+                std::array::from_fn(|_| (2.0 * unit(rng.next_u64()) - 1.0) as f32)
+            };
+            let gas0: Vec<[f32; 3]> = (0..n).map(|_| rv()).collect();
+            let imp0: Vec<Vec<[f32; 3]>> = (0..ns)
+                .map(|k| (0..1 + (t as usize + k) % 4).map(|_| rv()).collect())
+                .collect();
+            let gmax0_start: Vec<f64> = (0..ns).map(|k| 0.6 + 0.4 * k as f64).collect();
+            let sp = &species[..ns];
+            // the batched kernel and the reference, on copies of the same cell
+            let run = |batched: bool| {
+                let mut g: [Vec<f32>; 3] =
+                    std::array::from_fn(|k| gas0.iter().map(|v| v[k]).collect());
+                let mut im: Vec<[Vec<f32>; 3]> = imp0
+                    .iter()
+                    .map(|s| std::array::from_fn(|k| s.iter().map(|v| v[k]).collect()))
+                    .collect();
+                let (mut gm, mut gm0) = (0.8, gmax0_start.clone());
+                let (mut out, mut out0) = (CellOut::default(), vec![CellOut::default(); ns]);
+                let mut r = stream(12, t, 0, 0);
+                {
+                    let [g0, g1, g2] = &mut g;
+                    let mut gc = Columns { v: [g0, g1, g2] };
+                    let mut ic: Vec<Columns<3>> = im
+                        .iter_mut()
+                        .map(|[a, b, c]| Columns { v: [a, b, c] })
+                        .collect();
+                    let f = if batched {
+                        collide_cell::<3, Columns<3>>
+                    } else {
+                        sequential_reference::<Columns<3>>
+                    };
+                    f(
+                        &p, sp, &mut gc, &mut ic, &mut gm, &mut gm0, &mut out, &mut out0, &mut r,
+                    );
+                }
+                let counts = |o: &CellOut| {
+                    (
+                        o.collisions,
+                        o.candidates,
+                        o.violations,
+                        o.dissipated.to_bits(),
+                    )
+                };
+                (
+                    g,
+                    im,
+                    gm.to_bits(),
+                    gm0.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
+                    counts(&out),
+                    out0.iter().map(counts).collect::<Vec<_>>(),
+                    r.next_u64(),
+                )
+            };
+            let (x, y) = (run(true), run(false));
+            assert_eq!(x, y, "case {t}");
+            let out = CellOut {
+                collisions: (x.4).0,
+                ..CellOut::default()
+            };
+            checked += out.collisions;
+        }
+        assert!(checked > 10_000, "{checked}");
+    }
 
     /// `collide_pair_h` with `h` from `contact_impulse_3d` is
     /// `collide_pair` / `collide_test_particle` with the normalised contact
