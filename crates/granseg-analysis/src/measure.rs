@@ -401,6 +401,48 @@ pub fn temperature_ratio(
     })
 }
 
+/// The impurity's reduced normal stress `P0*_yy = P0_yy/(n0 T0) = T0_yy/T0` of species
+/// `k` in `window`, as `sum n0 T0_yy / sum n0 T0` over the window's cells (kinetic part;
+/// `T0_yy = m0 <V0_y^2>`, `V0 = v - U0`), with its jackknife error over the blocks. It is
+/// 1 for an isotropic impurity (Case I); in the sheared Case II Grad's moment theory
+/// predicts it (`granseg_theory::shear::impurity::ImpurityShearState::p0_yy`).
+pub fn impurity_normal_stress(
+    series: &ProfileSeries,
+    window: &BulkWindow,
+    k: usize,
+) -> Result<Estimate> {
+    check_blocks(series)?;
+    let (n0name, t0name, tyyname) = (
+        series.impurity_field(k, field::N0),
+        series.impurity_field(k, field::T0),
+        series.impurity_field(k, field::T0YY),
+    );
+    let jk = series.jackknife(|blk, lbl| {
+        let (n0, t0, tyy) = (
+            blk.field(&n0name)?,
+            blk.field(&t0name)?,
+            blk.field(&tyyname)?,
+        );
+        let (mut num, mut den) = (0.0, 0.0);
+        for i in window.cells() {
+            num += n0[i] * tyy[i];
+            den += n0[i] * t0[i];
+        }
+        if den.is_nan() || den <= 0.0 {
+            return Err(AnalysisError::BadValue {
+                what: format!("bulk sum of {n0name} {t0name}"),
+                value: den,
+                cell: window.first,
+                y: series.y[window.first],
+                sample: lbl.to_string(),
+                range: "> 0 (no impurity in the bulk window)".into(),
+            });
+        }
+        Ok(vec![num / den])
+    })?;
+    Ok(jk[0].estimate)
+}
+
 /// The gas temperature profile in the scaled coordinate `s` (`ds = nu dy`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TemperatureProfile {
@@ -603,6 +645,10 @@ pub struct ImpurityAnalysis {
     pub thermal_diffusion: Option<ThermalDiffusion>,
     /// Temperature ratio (`None` if it could not be computed; see notes).
     pub temperature_ratio: Option<TemperatureRatio>,
+    /// Reduced normal stress `P0*_yy = T0_yy/T0` in the bulk ([`impurity_normal_stress`];
+    /// `None` if the profiles lack `T0yy`, as those written before it was sampled).
+    #[serde(default)]
+    pub normal_stress: Option<Estimate>,
 }
 
 /// Everything [`analyze`] measures on a run.
@@ -707,10 +753,16 @@ pub fn analyze(series: &ProfileSeries, opt: &AnalysisOptions) -> Result<SlabAnal
             &format!("chi of impurity {k}"),
             temperature_ratio(series, &window, k),
         );
+        let normal_stress = keep(
+            &mut notes,
+            &format!("P0*_yy of impurity {k}"),
+            impurity_normal_stress(series, &window, k),
+        );
         impurities.push(ImpurityAnalysis {
             species: k,
             thermal_diffusion,
             temperature_ratio,
+            normal_stress,
         });
     }
     if let Some(t) = &temperature

@@ -44,6 +44,16 @@ pub mod field {
     pub const UX0: &str = "ux0";
     /// Impurity flow velocity along y.
     pub const UY0: &str = "uy0";
+    /// Impurity kinetic temperatures `T0_xx = m0 <V0_x^2>` (`V0 = v - U0`), and so on;
+    /// `T0 = sum_k T0_kk/d`.
+    pub const T0XX: &str = "T0xx";
+    /// `T0_yy = m0 <V0_y^2>`; `T0_yy/T0` is the impurity's reduced normal stress
+    /// `P0*_yy` of the sheared state (Grad: `granseg_theory::shear::impurity`).
+    pub const T0YY: &str = "T0yy";
+    /// `T0_zz = m0 <V0_z^2>` (spheres only).
+    pub const T0ZZ: &str = "T0zz";
+    /// Impurity kinetic shear stress `P0_xy = n0 m0 <V0_x V0_y>`.
+    pub const P0XY: &str = "P0xy";
 
     /// Name of field `name` for impurity species `k` (for example `"n0[1]"`).
     pub fn impurity(k: usize, name: &str) -> String {

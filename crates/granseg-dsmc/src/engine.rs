@@ -818,7 +818,9 @@ impl<const D: usize> Engine<D> {
             check(a.len(), e.ema_n.len(), "ema")?;
         }
         check(st.monitor.gas.len(), e.monitor.gas.len(), "monitor")?;
+        check(st.monitor.imp.len(), e.monitor.imp.len(), "monitor.imp")?;
         check(st.sampler.gas.len(), e.sampler.gas.len(), "sampler")?;
+        check(st.sampler.imp.len(), e.sampler.imp.len(), "sampler.imp")?;
         e.step = st.step;
         e.walls[0].velocity = st.wall_speeds[0];
         e.walls[1].velocity = st.wall_speeds[1];

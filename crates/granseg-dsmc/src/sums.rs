@@ -22,9 +22,10 @@ pub mod extra_field {
 pub(crate) fn gas_stride(d: usize) -> usize {
     3 * d + 1
 }
-/// Impurity sums per cell and species: count, `sum v_k` (D), `sum |v|^2`.
+/// Impurity sums per cell and species: count, `sum v_k` (D), `sum |v|^2`,
+/// `sum v_k^2` (D), `sum v_x v_y`.
 pub(crate) fn imp_stride(d: usize) -> usize {
-    d + 2
+    2 * d + 3
 }
 /// Rate sums per cell: gas collisions, dissipated, injected; then the same per species.
 pub(crate) fn rate_stride(ns: usize) -> usize {
@@ -213,15 +214,17 @@ fn gas_moments_sse2(v: [&[f32]; 3], s: &mut [f64]) {
 /// Add the moments of impurity velocities `v` to `s` (length `imp_stride(D)`).
 #[inline]
 pub(crate) fn add_imp_moments<const D: usize, S: Velocities<D> + ?Sized>(v: &S, s: &mut [f64]) {
-    let mut acc = [0.0f64; 8];
+    let mut acc = [0.0f64; 9];
     for i in 0..v.count() {
         let vi = v.at(i);
         let mut v2 = 0.0;
         for k in 0..D {
             acc[1 + k] += vi[k];
             v2 += vi[k] * vi[k];
+            acc[2 + D + k] += vi[k] * vi[k];
         }
         acc[1 + D] += v2;
+        acc[2 + 2 * D] += vi[0] * vi[1];
     }
     acc[0] = v.count() as f64;
     for (a, b) in s.iter_mut().zip(acc.iter()) {
@@ -307,17 +310,24 @@ pub(crate) fn to_block(s: &Sums, sc: &FieldScale, masses: &[f64]) -> BlockProfil
             let q = &s.imp[(c * ns + k) * is..(c * ns + k + 1) * is];
             let cnt0 = q[0];
             let n0 = cnt0 / samples * sc.weight / vol;
-            let (mut u0, mut t0) = ([0.0f64; 3], 0.0);
+            let (mut u0, mut t0, mut t0kk, mut p0xy) = ([0.0f64; 3], 0.0, [0.0f64; 3], 0.0);
             if cnt0 > 0.0 {
                 for kk in 0..d {
                     u0[kk] = q[1 + kk] / cnt0;
+                    t0kk[kk] = m0 * (q[2 + d + kk] / cnt0 - u0[kk] * u0[kk]);
                 }
                 let u2 = (0..d).map(|kk| u0[kk] * u0[kk]).sum::<f64>();
                 let v2 = q[1 + d] / cnt0;
                 t0 = m0 * (v2 - u2) / d as f64;
+                p0xy = n0 * m0 * (q[2 + 2 * d] / cnt0 - u0[0] * u0[1]);
             }
             put(field::impurity(k, field::N0), c, n0);
             put(field::impurity(k, field::T0), c, t0);
+            let names = [field::T0XX, field::T0YY, field::T0ZZ];
+            for (kk, name) in names.iter().enumerate().take(d) {
+                put(field::impurity(k, name), c, t0kk[kk]);
+            }
+            put(field::impurity(k, field::P0XY), c, p0xy);
             put(field::impurity(k, field::UX0), c, u0[0]);
             put(field::impurity(k, field::UY0), c, u0[1]);
             put(
@@ -377,5 +387,49 @@ mod tests {
             add_gas_moments_in::<2, 2, _>(&v2, &mut b);
             assert_eq!(bits(&a), bits(&b), "d = 2, n = {n}");
         }
+    }
+    /// The impurity fields of [`to_block`] from the sums of [`add_imp_moments`] equal
+    /// their definitions evaluated directly on the velocities: `T0_kk = m0 <(v_k - U0_k)^2>`,
+    /// `T0 = sum_k T0_kk/d`, `P0_xy = n0 m0 <(v_x - U0_x)(v_y - U0_y)>`.
+    #[test]
+    fn impurity_tensor_fields_match_their_definitions() {
+        let m0 = 2.5;
+        let v: Vec<[f64; 3]> = (0..7)
+            .map(|i| {
+                let x = i as f64;
+                [
+                    0.3 + 0.7 * x.sin(),
+                    -0.2 + 0.5 * (1.3 * x).cos(),
+                    0.1 * x - 0.4,
+                ]
+            })
+            .collect();
+        let sc = FieldScale {
+            d: 3,
+            cells: 1,
+            dy: 0.5,
+            weight: 2.0,
+            dt: 0.1,
+        };
+        let mut s = Sums::new(3, 1, 1);
+        add_imp_moments(&v[..3], &mut s.imp);
+        add_imp_moments(&v[3..], &mut s.imp);
+        s.samples = 1;
+        s.steps = 1;
+        let b = to_block(&s, &sc, &[m0]);
+        let n = v.len() as f64;
+        let u: [f64; 3] = std::array::from_fn(|k| v.iter().map(|w| w[k]).sum::<f64>() / n);
+        let cov =
+            |a: usize, c: usize| v.iter().map(|w| (w[a] - u[a]) * (w[c] - u[c])).sum::<f64>() / n;
+        let n0 = n * sc.weight / sc.dy;
+        let f = |name: &str| b.fields[&field::impurity(0, name)][0];
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12 * (1.0 + b.abs());
+        assert!(close(f(field::N0), n0));
+        for (k, name) in [field::T0XX, field::T0YY, field::T0ZZ].iter().enumerate() {
+            assert!(close(f(name), m0 * cov(k, k)), "{name}");
+        }
+        let t0 = m0 * (cov(0, 0) + cov(1, 1) + cov(2, 2)) / 3.0;
+        assert!(close(f(field::T0), t0));
+        assert!(close(f(field::P0XY), n0 * m0 * cov(0, 1)));
     }
 }

@@ -337,7 +337,7 @@ fn identical_in_gradient(
     h: f64,
     blocks: usize,
     block_time: f64,
-) -> (f64, f64, f64, f64, [f64; 2]) {
+) -> Identical {
     let alpha = 0.9;
     let mut cfg = DsmcConfig::new(3, n, h);
     cfg.system.alpha = alpha;
@@ -363,6 +363,7 @@ fn identical_in_gradient(
         .filter(|&c| s.y[c].abs() < 0.5 * s.h - margin)
         .collect();
     let (mut chis, mut slopes, mut dq) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut pyy, mut dpyy) = (Vec::new(), Vec::new());
     for b in &s.blocks {
         let f = &b.fields;
         let (nn, t) = (&f[field::N], &f[field::T]);
@@ -375,6 +376,14 @@ fn identical_in_gradient(
         let g: f64 = bulk.iter().map(|&c| nn[c] * t[c]).sum::<f64>()
             / bulk.iter().map(|&c| nn[c]).sum::<f64>();
         chis.push(a / g);
+        // reduced normal stresses T_yy/T of the impurity and of the gas
+        let t0yy = &f[&field::impurity(0, field::T0YY)];
+        let p0 = bulk.iter().map(|&c| n0[c] * t0yy[c]).sum::<f64>()
+            / bulk.iter().map(|&c| n0[c] * t0[c]).sum::<f64>();
+        let pg = bulk.iter().map(|&c| nn[c] * f[field::TYY][c]).sum::<f64>()
+            / bulk.iter().map(|&c| nn[c] * t[c]).sum::<f64>();
+        pyy.push(pg);
+        dpyy.push(p0 - pg);
         // slope of ln(n0/n) against ln T (= -Lambda)
         let xs: Vec<f64> = bulk.iter().map(|&c| t[c].ln()).collect();
         let ys: Vec<f64> = bulk.iter().map(|&c| (n0[c] / nn[c]).ln()).collect();
@@ -393,35 +402,71 @@ fn identical_in_gradient(
     let (chi, che) = mean_err(&chis);
     let (lam, lae) = mean_err(&slopes);
     let (dqm, dqe) = mean_err(&dq);
+    let (pg, pge) = mean_err(&pyy);
+    let (dp, dpe) = mean_err(&dpyy);
     println!(
-        "{kind:?} identical impurity: chi = {chi:.5} +- {che:.5}, Lambda = {lam:.4} +- {lae:.4}; (q(bulk end) - q(bulk start))/bulk dissipation = {dqm:.4} +- {dqe:.4}; wall speeds {:?}",
+        "{kind:?} identical impurity: chi = {chi:.5} +- {che:.5}, Lambda = {lam:.4} +- {lae:.4}; (q(bulk end) - q(bulk start))/bulk dissipation = {dqm:.4} +- {dqe:.4}; gas T_yy/T = {pg:.5} +- {pge:.5}, impurity minus gas {dp:.5} +- {dpe:.5}; wall speeds {:?}",
         sim.wall_speeds()
     );
-    (chi, che, lam, lae, sim.wall_speeds())
+    Identical {
+        chi: (chi, che),
+        lambda: (lam, lae),
+        gas_pyy: (pg, pge),
+        pyy_difference: (dp, dpe),
+        wall_speeds: sim.wall_speeds(),
+    }
+}
+
+/// Bulk measurements on a mechanically identical impurity (mean, error over blocks).
+struct Identical {
+    chi: (f64, f64),
+    lambda: (f64, f64),
+    /// The gas's reduced normal stress `T_yy/T` (kinetic).
+    gas_pyy: (f64, f64),
+    /// The impurity's `T0_yy/T0` minus the gas's `T_yy/T`: zero for an identical impurity.
+    pyy_difference: (f64, f64),
+    wall_speeds: [f64; 2],
+}
+
+/// `chi = 1`, `Lambda = 0` and `P0*_yy = P*_yy` (the identical impurity shares the gas's
+/// normal stress anisotropy, which the shear makes differ from 1 in Case II), within
+/// `k` errors plus the given margins.
+fn check_identical(r: &Identical, k: f64, chi_tol: f64, lambda_tol: f64) {
+    let ((chi, che), (lam, lae), (dp, dpe)) = (r.chi, r.lambda, r.pyy_difference);
+    assert!(
+        (chi - 1.0).abs() < k * che + chi_tol,
+        "chi = {chi} +- {che}"
+    );
+    assert!(lam.abs() < k * lae + lambda_tol, "Lambda = {lam} +- {lae}");
+    assert!(
+        dp.abs() < k * dpe + chi_tol,
+        "P0*_yy - P*_yy = {dp} +- {dpe}"
+    );
 }
 
 #[test]
 fn case_i_identical_impurity_fast() {
-    let (chi, che, lam, lae, _) = identical_in_gradient(DriveKind::CaseI, 10_000, 10.0, 8, 25.0);
-    assert!((chi - 1.0).abs() < 3.0 * che + 5e-4, "chi = {chi} +- {che}");
-    assert!(lam.abs() < 3.0 * lae + 0.01, "Lambda = {lam} +- {lae}");
+    let r = identical_in_gradient(DriveKind::CaseI, 10_000, 10.0, 8, 25.0);
+    check_identical(&r, 3.0, 5e-4, 0.01);
 }
 
 #[test]
 fn case_ii_identical_impurity_fast() {
-    let (chi, che, lam, lae, u) = identical_in_gradient(DriveKind::CaseIi, 10_000, 10.0, 8, 25.0);
-    assert!((chi - 1.0).abs() < 3.0 * che + 5e-4, "chi = {chi} +- {che}");
-    assert!(lam.abs() < 3.0 * lae + 0.01, "Lambda = {lam} +- {lae}");
+    let r = identical_in_gradient(DriveKind::CaseIi, 10_000, 10.0, 8, 25.0);
+    check_identical(&r, 3.0, 5e-4, 0.01);
+    let u = r.wall_speeds;
     assert!(u[1] > 0.0 && u[0] == -u[1]);
+    // the sheared gas is anisotropic, so the P_yy check above is not trivial
+    let (pg, pge) = r.gas_pyy;
+    assert!(1.0 - pg > 10.0 * pge, "gas T_yy/T = {pg} +- {pge}");
 }
 
 #[test]
 #[ignore]
 fn case_i_and_ii_identical_impurity_full() {
     for kind in [DriveKind::CaseI, DriveKind::CaseIi] {
-        let (chi, che, lam, lae, _) = identical_in_gradient(kind, 100_000, 20.0, 20, 100.0);
-        assert!((chi - 1.0).abs() < 3.0 * che + 2e-4, "chi = {chi} +- {che}");
-        assert!(lam.abs() < 3.0 * lae + 0.005, "Lambda = {lam} +- {lae}");
+        let r = identical_in_gradient(kind, 100_000, 20.0, 20, 100.0);
+        check_identical(&r, 3.0, 2e-4, 0.005);
     }
 }
 
@@ -460,11 +505,14 @@ fn homogeneous_white_noise_a2_disks_fast() {
 // Issue 3: Case I Lambda against the theory; Case II uniform heat flux and chi_II.
 // ---------------------------------------------------------------------------
 
-use granseg_analysis::measure::{temperature_ratio, thermal_diffusion_factor};
+use granseg_analysis::measure::{
+    impurity_normal_stress, temperature_ratio, thermal_diffusion_factor,
+};
 use granseg_analysis::window::{BulkWindow, BulkWindowSpec};
 use granseg_core::{Dimension, Mechanics};
 use granseg_dsmc::shear_control::bulk_balance;
 use granseg_theory::prediction::{Case, predict};
+use granseg_theory::shear::{moments::ImpurityGradRates, simple_shear::SimpleShearState};
 
 /// A slab at alpha = alpha0 with impurity species `mus` (omega = 1).
 fn slab(
@@ -589,6 +637,19 @@ fn case_i_lambda_vs_theory_full() {
 /// leaves out), asserted at alpha >= 0.9 only (the issue's check; the
 /// corrections grow with inelasticity). Heavier impurities are printed only
 /// (known gap, PHYSICS.md §7).
+/// The gas's kinetic `T_yy/T` in window `w`, density-weighted, over all blocks.
+fn gas_normal_stress(s: &ProfileSeries, w: &BulkWindow) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for b in &s.blocks {
+        let f = &b.fields;
+        for c in w.cells() {
+            num += f[field::N][c] * f[field::TYY][c];
+            den += f[field::N][c] * f[field::T][c];
+        }
+    }
+    num / den
+}
+
 fn check_case_ii<const D: usize>(cfg: &DsmcConfig, seed: u64) {
     let mut sim = Engine::<D>::new(cfg, seed).unwrap();
     let st = sim.equilibrate();
@@ -633,18 +694,47 @@ fn check_case_ii<const D: usize>(cfg: &DsmcConfig, seed: u64) {
         "q_y not uniform: dq/D_w = {dm} +- {de}"
     );
     let lc = lambda_chi(&s, cfg.system.d, 4.0);
-    for (sp, ((l, le), (c, ce))) in cfg.impurities.iter().zip(lc) {
+    let dim = Dimension::new(cfg.system.d).unwrap();
+    let w = BulkWindow::resolve(&s, BulkWindowSpec::MeanFreePaths(4.0), dim).unwrap();
+    for (k, (sp, ((l, le), (c, ce)))) in cfg.impurities.iter().zip(lc).enumerate() {
         let (th, ttol, chi_ii) = lambda_theory(cfg.system.d, cfg.system.alpha, sp.mu, Case::II);
+        let p0 = impurity_normal_stress(&s, &w, k).unwrap();
+        let m = Mechanics::new(cfg.system.d, cfg.system.alpha, sp.alpha0, sp.mu, sp.omega).unwrap();
+        let p0_grad = predict(&m, Case::II, 0.0)
+            .unwrap()
+            .impurity_normal_stress
+            .unwrap();
+        // Grad's impurity balance with the measured chi and the measured gas T_yy/T
+        let pg = gas_normal_stress(&s, &w);
+        let gas_grad = SimpleShearState::new(dim, cfg.system.alpha).unwrap().p_yy;
+        let r = ImpurityGradRates::new(&m, c).unwrap();
+        let p0_given = 1.0 - (r.zeta0 + r.nu_01 * (pg - 1.0)) / r.nu_00;
         println!(
-            "  mu = {}: chi = {c:.5} +- {ce:.5}, chi_II = {chi_ii:.5} ({:+.2}%); Lambda = {l:.4} +- {le:.4}, theory {th:.4} +- {ttol:.4}",
+            "  mu = {}: gas T_yy/T = {pg:.5} (Grad {gas_grad:.5}); impurity Grad balance at the measured chi and gas T_yy/T: P0*_yy = {p0_given:.5}",
+            sp.mu
+        );
+        println!(
+            "  mu = {}: chi = {c:.5} +- {ce:.5}, chi_II = {chi_ii:.5} ({:+.2}%); Lambda = {l:.4} +- {le:.4}, theory {th:.4} +- {ttol:.4}; P0*_yy = {:.5} +- {:.5}, Grad {p0_grad:.5} ({:+.2}%)",
             sp.mu,
-            100.0 * (c / chi_ii - 1.0)
+            100.0 * (c / chi_ii - 1.0),
+            p0.value,
+            p0.error,
+            100.0 * (p0.value / p0_grad - 1.0)
         );
         if (0.5..=2.0).contains(&sp.mu) && cfg.system.alpha >= 0.9 {
             assert!(
                 (c / chi_ii - 1.0).abs() < 3.0 * ce / chi_ii + 0.015,
                 "mu = {}: chi = {c} +- {ce}, chi_II = {chi_ii}",
                 sp.mu
+            );
+            // Grad's linear closure of the impurity's pressure tensor: 3% (its error on
+            // the gas's own P*_yy is ~1%, on the impurity's deviation 1 - P0*_yy ~10%)
+            assert!(
+                (p0.value / p0_grad - 1.0).abs() < 3.0 * p0.error / p0_grad + 0.03,
+                "mu = {}: P0*_yy = {} +- {}, Grad {p0_grad}",
+                sp.mu,
+                p0.value,
+                p0.error
             );
         }
     }

@@ -294,6 +294,11 @@ impl SlabSampler {
                 fields.insert(field::impurity(k, field::T0), t);
                 fields.insert(field::impurity(k, field::UX0), ux);
                 fields.insert(field::impurity(k, field::UY0), uy);
+                let names = [field::T0XX, field::T0YY, field::T0ZZ];
+                for (a, td) in tdiag.into_iter().enumerate() {
+                    fields.insert(field::impurity(k, names[a]), td);
+                }
+                fields.insert(field::impurity(k, field::P0XY), pxy);
             }
         }
         BlockProfile {

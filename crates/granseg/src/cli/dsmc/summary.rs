@@ -197,6 +197,7 @@ pub fn build(
         let chi = ia.and_then(|i| i.temperature_ratio.map(|t| t.chi));
         let chi_uniform = ia.and_then(|i| i.temperature_ratio.map(|t| t.uniform));
         let chi_bend = ia.and_then(|i| i.temperature_ratio.map(|t| t.relative_curvature));
+        let p0yy = ia.and_then(|i| i.normal_stress);
         let p = theory[k].as_ref();
         impurities.push(json!({
             "species": k,
@@ -212,6 +213,10 @@ pub fn build(
                 "uniform_in_bulk": chi_uniform,
                 "relative_change_centre_to_window_ends": est(chi_bend),
                 "theory": p.map(crate::report::chi_theory_json),
+            },
+            "P0yy_reduced": {
+                "dsmc": est(p0yy),
+                "theory_grad": p.and_then(|p| p.impurity_normal_stress),
             },
         }));
         lines.push(format!(
@@ -230,8 +235,9 @@ pub fn build(
         if let Some(l) = p.and_then(|p| p.lambda_anisotropic) {
             lines.push(format!(
                 "  Case II with the impurity's Grad normal stress: Lambda_2nd/P0*_yy = {l:.4} \
-                 (P0*_yy = {})",
-                fmt_opt(p.and_then(|p| p.impurity_normal_stress))
+                 (P0*_yy = {}; DSMC P0*_yy = {})",
+                fmt_opt(p.and_then(|p| p.impurity_normal_stress)),
+                fmt_est(p0yy)
             ));
         }
     }
