@@ -773,24 +773,24 @@ fn envelope_kb2(k: f64, t: f64) -> f64 {
 }
 
 /// The d = 3 boundary candidate after its partner is drawn (`dsmc_enskog.md`
-/// sections 9.3 and 11.3): `g = v_i - v_j`, `t = s_y` (the drawn displacement
-/// over `sigma_ij`), `num_chi_nj = chi(mid) N_j`, `x = U den` with `U` uniform
-/// and `den = g_max N^ chi^ M''` of the bin. Accept with `chi N_j F/den` (`x <
-/// chi N_j F`), `F(A, b)` the exact azimuthal mean of `(-s.g)_+ = (A - b cos
-/// phi)_+` ([`azimuthal_mean`], `A = -t g_y`, `b = sqrt(1-t^2) |g_perp|`),
-/// in one of two exact ways (the caller may have rejected with
+/// sections 9.3, 11.3 and 12.2): `g = v_i - v_j`, `t = s_y` (the drawn
+/// displacement over `sigma_ij`), `num_chi_nj = chi(mid) N_j`, `x = U den`
+/// with `U` uniform and `den = g_max N^ chi^ M''` of the bin. Accept with `chi
+/// N_j F/den` (`x < chi N_j F`), `F(A, b)` the exact azimuthal mean of `(-s.g)_+
+/// = (A - b cos phi)_+` ([`azimuthal_mean`], `A = -t g_y`, `b = sqrt(1-t^2)
+/// |g_perp|`), in one of two exact ways (the caller may have rejected with
 /// [`envelope_pretest`], which rejects only where both ways reject). If `chi
 /// N_j H` is at most `den` (`H = A_+ + b/pi >= F`; nearly always, and always
-/// when `M'' = M'`): accept with `chi N_j H/den`, draw the azimuth `phi` of
-/// `s_perp` about `g_perp` from the envelope `A_+ + b (-cos phi)_+` (uniform
-/// with weight `A_+`, `sin phi` uniform on the left half circle with weight
-/// `b/pi`) and accept with `(A - b cos phi)_+ / envelope` (probability `F/H`)
-/// once. Otherwise (`M''` of the bin below `H/|g|`): accept with `chi N_j
-/// F/den` (tested against `A_+ <= F` first, the arc cosine only in between),
-/// then repeat the envelope draw until accepted (density `(A - b cos
-/// phi)_+/(2 pi F)`). Either way the accepted `(t, phi)` have the rate density
-/// `chi N_j (-s.g)_+/den` of the Enskog kernel. Returns `h = (s.g) s` if
-/// accepted.
+/// when `M'' = M'` and `|g| <= g_max`): accept with `chi N_j H/den`, draw the
+/// azimuth `phi` of `s_perp` about `g_perp` from the envelope `A_+ + b (-cos
+/// phi)_+` (uniform with weight `A_+`, `sin phi` uniform on the left half
+/// circle with weight `b/pi`) and accept with `(A - b cos phi)_+ / envelope`
+/// (probability `F/H`) once. Otherwise (`M''` of the bin below `H/|g|`, or
+/// `|g| > g_max`): accept with `chi N_j F/den` (tested against `A_+ <= F`
+/// first, the arc cosine only in between), then repeat the envelope draw until
+/// accepted (density `(A - b cos phi)_+/(2 pi F)`). Either way the accepted
+/// `(t, phi)` have the rate density `chi N_j (-s.g)_+/den` of the Enskog
+/// kernel. Returns `h = (s.g) s` if accepted.
 #[inline(always)]
 fn boundary_contact<const D: usize>(
     g: &[f64; 3],
