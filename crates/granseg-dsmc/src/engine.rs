@@ -502,9 +502,15 @@ impl<const D: usize> Engine<D> {
         let masses = &self.masses;
         let (seed, next, dt) = (self.seed, self.step + 1, self.dv.dt);
         // cost-balanced contiguous segments, one per thread: the order decides only which
-        // thread runs a block (every block writes its own slices and lists)
-        let results: Vec<(BlockTotals, u64)> =
-            run_balanced(work, &mut self.block_cost, &mut self.pass_stats, |mut w| {
+        // thread runs a block (every block writes its own slices and lists); walked
+        // backwards on odd steps, so that each thread starts on the blocks it ended with
+        let reverse = self.step % 2 == 1;
+        let results: Vec<(BlockTotals, u64)> = run_balanced(
+            work,
+            &mut self.block_cost,
+            &mut self.pass_stats,
+            reverse,
+            |mut w| {
                 let b = w.b as u64;
                 // place the particles that changed cell in the last free flight
                 w.gas.fill();
@@ -520,7 +526,8 @@ impl<const D: usize> Engine<D> {
                     hits += o.flight(grid, dt, walls, masses[k], key);
                 }
                 (tot, hits)
-            });
+            },
+        );
         let mut hits = 0;
         let mut t = BlockTotals::default();
         for (r, h) in results {

@@ -71,10 +71,26 @@ fn segments(cost: &[f64], parts: usize) -> Vec<usize> {
     bounds
 }
 
+/// The next item of the non-empty segment `g = (lo, hi)`: its first (`from_end`
+/// false) or its last.
+fn take(g: &mut (usize, usize), from_end: bool) -> usize {
+    if from_end {
+        g.1 -= 1;
+        g.1
+    } else {
+        g.0 += 1;
+        g.0 - 1
+    }
+}
+
 /// Run `task` on every item on the threads of the current rayon pool:
 /// [`segments`] of equal `cost` (one entry per item), each walked in order by
 /// one thread, idle threads taking items from the far end of the segment
-/// with the most items left. Returns the results in item order; `cost` is
+/// with the most items left. With `reverse` every segment is walked from its
+/// last item down (and taken from at its first): alternating the direction
+/// from one pass to the next, a thread starts each pass on the items it
+/// finished the last one with, whose data are still in its cache. The order
+/// decides only which thread runs an item, and when. Returns the results in item order; `cost` is
 /// overwritten with the measured seconds of each task and `stats`
 /// accumulates the busy and wall time. A panicking task propagates its panic
 /// (as rayon does).
@@ -82,6 +98,7 @@ pub fn run_balanced<T, R, F>(
     items: Vec<T>,
     cost: &mut [f64],
     stats: &mut PassStats,
+    reverse: bool,
     task: F,
 ) -> Vec<R>
 where
@@ -94,14 +111,18 @@ where
     let threads = rayon::current_num_threads().clamp(1, n.max(1));
     let start = Instant::now();
     let out: Vec<Option<(R, f64)>> = if threads == 1 {
-        items
-            .into_iter()
-            .map(|it| {
-                let t = Instant::now();
-                let r = task(it);
-                Some((r, t.elapsed().as_secs_f64()))
-            })
-            .collect()
+        let run = |it| {
+            let t = Instant::now();
+            let r = task(it);
+            Some((r, t.elapsed().as_secs_f64()))
+        };
+        if reverse {
+            let mut o: Vec<_> = items.into_iter().rev().map(run).collect();
+            o.reverse();
+            o
+        } else {
+            items.into_iter().map(run).collect()
+        }
     } else {
         let bounds = segments(cost, threads);
         let segs: Vec<Mutex<(usize, usize)>> = (0..threads)
@@ -117,8 +138,7 @@ where
             {
                 let mut g = segs[own].lock().unwrap_or_else(|e| e.into_inner());
                 if g.0 < g.1 {
-                    g.0 += 1;
-                    return Some(g.0 - 1);
+                    return Some(take(&mut g, reverse));
                 }
             }
             loop {
@@ -134,8 +154,7 @@ where
                 }
                 let mut g = segs[best].lock().unwrap_or_else(|e| e.into_inner());
                 if g.0 < g.1 {
-                    g.1 -= 1;
-                    return Some(g.1);
+                    return Some(take(&mut g, !reverse));
                 }
             }
         };
@@ -192,7 +211,7 @@ mod tests {
 
     #[test]
     fn results_come_back_in_item_order_for_any_thread_count() {
-        for threads in [1, 2, 3] {
+        for (threads, rev) in [1, 2, 3].into_iter().flat_map(|t| [(t, false), (t, true)]) {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()
@@ -200,7 +219,7 @@ mod tests {
             let items: Vec<u64> = (0..37).collect();
             let mut cost: Vec<f64> = (0..37).map(|i| ((i * 7) % 11) as f64).collect();
             let mut stats = PassStats::default();
-            let r = pool.install(|| run_balanced(items, &mut cost, &mut stats, |x| x * x));
+            let r = pool.install(|| run_balanced(items, &mut cost, &mut stats, rev, |x| x * x));
             assert_eq!(r, (0..37u64).map(|x| x * x).collect::<Vec<_>>());
             assert!(cost.iter().all(|&c| c >= 0.0));
             let e = stats.efficiency().expect("measured");
