@@ -785,3 +785,98 @@ fn case_ii_uniform_heat_flux_disks_full() {
     );
     check_case_ii::<2>(&cfg, 45);
 }
+
+/// Elastic gas at rest between specular walls: the collision frequencies are exact,
+/// `nu = 4 sqrt(pi) n sigma^2 sqrt(T/m)` (gas-gas, per gas particle) and
+/// `nu0 = n pi sigma12^2 sqrt(8 T/(pi m12))` (impurity-gas, per impurity; `sigma12 =
+/// (1 + omega)/2`, `m12 = mu/(1 + mu)`, impurity at the gas temperature), and the velocity
+/// distribution stays Maxwellian (`a2 = 0`). Checks the candidate selection (majorants,
+/// batches, acceptance) against closed forms, with block errors.
+fn equilibrium_rates(particles: u64, blocks: usize, block_time: f64, seed: u64) {
+    let mut c = DsmcConfig::new(3, particles, 10.0);
+    c.system.alpha = 1.0;
+    c.system.temperature_ratio = 1.0;
+    c.walls.lower.kind = WallKind::Specular;
+    c.walls.upper.kind = WallKind::Specular;
+    c.drive.kind = DriveKind::None;
+    c.numerics.cells = Some(20);
+    c.sampling.transient_min = Some(1.0);
+    c.sampling.transient_max = 1.0;
+    c.sampling.block_time = block_time;
+    c.sampling.blocks = blocks;
+    for (mu, omega) in [(2.0, 1.0), (0.5, 0.7)] {
+        c.impurities.push(granseg_dsmc::config::ImpuritySpecies {
+            name: None,
+            mu,
+            omega,
+            alpha0: 1.0,
+            particles: particles / 2,
+        });
+    }
+    let mut sim = Dsmc::new(&c, seed).unwrap();
+    let s = sim.run();
+    let mut r: Vec<[f64; 3]> = Vec::new();
+    for b in &s.blocks {
+        let f = &b.fields;
+        let cells = f[field::N].len() as f64;
+        let avg = |name: &str| f[name].iter().sum::<f64>() / cells;
+        let n = avg(field::N);
+        let t = f[field::N]
+            .iter()
+            .zip(&f[field::T])
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            / (n * cells);
+        let nu = 2.0 * avg(field::COLLISION_RATE) / n;
+        let mut x = [
+            nu / (4.0 * std::f64::consts::PI.sqrt() * n * t.sqrt()),
+            0.0,
+            0.0,
+        ];
+        for (k, sp) in c.impurities.iter().enumerate() {
+            let n0 = avg(&field::impurity(k, field::N0));
+            let rate0 = avg(&field::impurity(k, "collision_rate0"));
+            let s12 = 0.5 * (1.0 + sp.omega);
+            let m12 = sp.mu / (1.0 + sp.mu);
+            let nu0 = n
+                * std::f64::consts::PI
+                * s12
+                * s12
+                * (8.0 * t / (std::f64::consts::PI * m12)).sqrt();
+            x[1 + k] = rate0 / n0 / nu0;
+        }
+        r.push(x);
+    }
+    let (mut sim2, mut a2s) = (Engine::<3>::new(&c, seed + 1).unwrap(), Vec::new());
+    for _ in 0..blocks {
+        let (a, _, _, _) = measure_a2(&mut sim2, 1, 4, 20);
+        a2s.push(a);
+    }
+    let (a2, a2e) = mean_err(&a2s);
+    for (q, what) in [
+        "nu/nu_exact",
+        "nu0/nu0_exact (mu 2)",
+        "nu0/nu0_exact (mu 1/2, omega 0.7)",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let v: Vec<f64> = r.iter().map(|x| x[q]).collect();
+        let (m, e) = mean_err(&v);
+        println!("equilibrium: {what} = {m:.5} +- {e:.5}");
+        assert!((m - 1.0).abs() < 4.0 * e + 1e-3, "{what} = {m} +- {e}");
+    }
+    println!("equilibrium: a2 = {a2:.5} +- {a2e:.5}");
+    assert!(a2.abs() < 4.0 * a2e + 2e-3, "a2 = {a2} +- {a2e}");
+}
+
+#[test]
+fn equilibrium_collision_rates_are_exact_fast() {
+    equilibrium_rates(20_000, 8, 10.0, 71);
+}
+
+#[test]
+#[ignore]
+fn equilibrium_collision_rates_are_exact_full() {
+    equilibrium_rates(200_000, 20, 20.0, 72);
+}
