@@ -524,8 +524,9 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
     // largest violating |g| per species (majorants are raised after the step)
     let mut vmax0 = vec![0.0f64; species.len()];
     let mut dirs = Directions::new();
-    let batch = if D == 3 { BATCH } else { 1 };
+    // batches (and indices below 2^16) in d = 3 with n <= 2^16
     let one_word = D == 3 && n <= ONE_WORD_MAX;
+    let batch = if one_word { BATCH } else { 1 };
     // per candidate of the batch: kind, the gas pair (0, 0 for an impurity
     // candidate), the impurity pair (impurity, gas partner) and (u g_max)^2
     let mut kind = [GAS; BATCH];
@@ -621,27 +622,27 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
             if k == GAS {
                 let (i, j) = (gi[q] as usize, gj[q] as usize);
                 let (vi, vj) = (gas.at(i), gas.at(j));
-                let mut g = [0.0; D];
-                let mut g2 = 0.0;
-                for k in 0..D {
-                    g[k] = vi[k] - vj[k];
-                    g2 += g[k] * g[k];
-                }
-                // g^2 is that of (2) unless the candidate is stale
-                let gn = if stale & (1 << q) != 0 {
+                let g: [f64; D] = std::array::from_fn(|k| vi[k] - vj[k]);
+                // g^2 and |g| are those of (2) unless the candidate is stale
+                let (g2, gn) = if stale & (1 << q) != 0 {
+                    let mut g2 = 0.0;
+                    for gk in g.iter() {
+                        g2 += gk * gk;
+                    }
                     if g2 > gm2 {
                         out.violations += 1;
                         g_max_new = g_max_new.max(g2.sqrt());
                     } else if lim2[q] >= g2 {
                         continue;
                     }
-                    g2.sqrt()
+                    (g2, g2.sqrt())
                 } else {
+                    let g2 = g2s[q];
                     if g2 > gm2 {
                         out.violations += 1;
                         g_max_new = g_max_new.max(gns[q]);
                     }
-                    gns[q]
+                    (g2, gns[q])
                 };
                 let (mut a, mut b) = (vi, vj);
                 out.dissipated += if D == 3 {
@@ -656,15 +657,17 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
                 out.collisions += 1;
                 // later candidates of the batch that involve i or j: tested
                 // again in (3) on the current velocities whatever (2) said
-                let (iu, ju) = (i as u32, j as u32);
-                let mut hit = 0u32;
-                for q2 in 0..BATCH {
-                    let h = (gi[q2] == iu) | (gi[q2] == ju) | (gj[q2] == iu) | (gj[q2] == ju);
-                    hit |= u32::from(h) << q2;
+                if batch > 1 {
+                    let (iu, ju) = (i as u32, j as u32);
+                    let mut hit = 0u32;
+                    for q2 in 0..BATCH {
+                        let h = (gi[q2] == iu) | (gi[q2] == ju) | (gj[q2] == iu) | (gj[q2] == ju);
+                        hit |= u32::from(h) << q2;
+                    }
+                    let hit = hit & valid & (!1u32 << q);
+                    todo |= hit;
+                    stale |= hit;
                 }
-                let hit = hit & valid & (!1u32 << q);
-                todo |= hit;
-                stale |= hit;
             } else {
                 let sp = &species[k];
                 let o = &mut out0[k];
@@ -711,6 +714,51 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
 mod tests {
     use super::*;
     use granseg_core::rng::stream;
+
+    /// `pair_and_unit`: distinct indices in range (also at the extreme words
+    /// and `n = 2^16`); for `n = 5` the 20 ordered pairs equally likely
+    /// (chi-square, 19 degrees of freedom, below 19 + 6 sqrt(38)) and `u`
+    /// uniform given the pair (mean 1/2 and mean square 1/3 per pair, to 5
+    /// standard errors), 2e6 words.
+    #[test]
+    fn one_word_pair_and_threshold_are_uniform_and_independent() {
+        for n in [2usize, 3, 1000, ONE_WORD_MAX] {
+            for r in [0, 1, u64::MAX, u64::MAX - 1, 1 << 63] {
+                let (i, j, u) = pair_and_unit(r, n);
+                assert!(i < n && j < n && i != j && (0.0..1.0).contains(&u));
+            }
+        }
+        let mut rng = stream(13, 0, 0, 0);
+        let (n, draws) = (5usize, 2_000_000);
+        let mut count = vec![0.0f64; n * n];
+        let (mut m1, mut m2) = (vec![0.0f64; n * n], vec![0.0f64; n * n]);
+        for _ in 0..draws {
+            let (i, j, u) = pair_and_unit(rng.next_u64(), n);
+            assert!(i < n && j < n && i != j);
+            count[i * n + j] += 1.0;
+            m1[i * n + j] += u;
+            m2[i * n + j] += u * u;
+        }
+        let e = draws as f64 / (n * (n - 1)) as f64;
+        let mut chi2 = 0.0;
+        for i in 0..n {
+            for j in (0..n).filter(|&j| j != i) {
+                let c = count[i * n + j];
+                chi2 += (c - e) * (c - e) / e;
+                let (a, b) = (m1[i * n + j] / c, m2[i * n + j] / c);
+                assert!(
+                    (a - 0.5).abs() < 5.0 * (1.0 / 12.0 / c).sqrt(),
+                    "{i} {j} {a}"
+                );
+                // var(u^2) = 1/5 - 1/9
+                assert!(
+                    (b - 1.0 / 3.0).abs() < 5.0 * (4.0 / 45.0 / c).sqrt(),
+                    "{i} {j} {b}"
+                );
+            }
+        }
+        assert!(chi2 < 19.0 + 6.0 * 38f64.sqrt(), "chi2 = {chi2}");
+    }
 
     /// The sequential loop of the collisions of one cell (d = 3), the random
     /// words of each batch of `BATCH` candidates drawn first as in
