@@ -972,6 +972,154 @@ impl BoundaryDraw<'_> {
     }
 }
 
+/// The collision of two gas particles and its collisional transfer
+/// (`dsmc_enskog.md` section 3), shared by every candidate kind.
+struct GasPair<'a> {
+    y: &'a [Real],
+    h: f64,
+    half: f64,
+    periodic: bool,
+    alpha: f64,
+    sampling: bool,
+    dy: f64,
+    cells: usize,
+}
+
+impl GasPair<'_> {
+    /// Collides `i` and `j` (`hv` the contact direction `s` from `j` to `i` if
+    /// `is_unit`, else `h = (s.g) s`; the partner point at `y_i - sy`) and,
+    /// when sampling, adds the collisional transfer to `coll`. Returns the
+    /// energy dissipated.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn collide<const D: usize>(
+        &self,
+        gv: &mut Columns<'_, D>,
+        coll: &mut [f64],
+        i: usize,
+        j: usize,
+        hv: &[f64; D],
+        sy: f64,
+        is_unit: bool,
+    ) -> f64 {
+        let (vi, vj) = (gv.at(i), gv.at(j));
+        let yi = self.y[i] as f64;
+        let yj = yi - sy;
+        let (mut a, mut b) = (vi, vj);
+        let diss = if is_unit {
+            collide_pair(&mut a, &mut b, 1.0, 1.0, self.alpha, hv)
+        } else {
+            collide_pair_h(&mut a, &mut b, 1.0, 1.0, self.alpha, hv, true)
+        };
+        gv.put(i, &a);
+        gv.put(j, &b);
+        if self.sampling {
+            let (mut ei, mut ej) = (0.0, 0.0);
+            for k in 0..D {
+                ei += a[k] * a[k] - vi[k] * vi[k];
+                ej += b[k] * b[k] - vj[k] * vj[k];
+            }
+            let de = 0.25 * (ei - ej);
+            let x = [a[1] - vi[1], a[0] - vi[0], de];
+            let (dy, cells, h, half) = (self.dy, self.cells, self.h, self.half);
+            add_segment(coll, yj, yi, &x, dy, cells, h, half, self.periodic);
+        }
+        diss
+    }
+}
+
+/// The candidates of a cell whose only kind is the uniform proposal's gas
+/// boundary candidate (section 2; no interior particles, no impurity
+/// candidates), in a function of its own (`dsmc_enskog.md` 12.4): the same
+/// words in the same order as the sequential loop of `collide_all` (kind
+/// uniform, which also draws the first particle; partner word; direction).
+struct UniformDraw<'a> {
+    c: usize,
+    total: f64,
+    scale: f64,
+    split: usize,
+    n_b: usize,
+    gm: f64,
+    /// `chi_max N_max` over the cells within `sigma`.
+    den: f64,
+    base: &'a [usize],
+    count: &'a [u32],
+    chi: &'a [f64],
+    grid: &'a Grid,
+}
+
+/// Counters of [`UniformDraw::run`].
+#[derive(Debug, Default)]
+struct UniformTally {
+    collisions: u64,
+    violations: u64,
+    beyond: u64,
+    /// Largest `|s.g|` above `g_max`.
+    viol: f64,
+}
+
+impl UniformDraw<'_> {
+    /// Runs `ncand` candidates; the dissipated energy is added to
+    /// `dissipated` collision by collision.
+    #[inline(never)]
+    fn run<const D: usize>(
+        &self,
+        ncand: u64,
+        rng: &mut Rng,
+        gv: &mut Columns<'_, D>,
+        pair: &GasPair<'_>,
+        coll: &mut [f64],
+        dissipated: &mut f64,
+    ) -> UniformTally {
+        let mut t = UniformTally::default();
+        let last = self.n_b.saturating_sub(1);
+        let (c, gm) = (self.c, self.gm);
+        for _ in 0..ncand {
+            let mut u = unit(rng.next_u64()) * self.total;
+            // the kind loop of the general path
+            if u >= self.total {
+                u -= self.total;
+            }
+            let li = ((u * self.scale) as i64 as usize).min(last);
+            let r = rng.next_u64();
+            let s: [f64; D] = uniform_direction(rng);
+            let i = self.split + li;
+            let yi = pair.y[i] as f64;
+            let Some(cj) = cell_at(self.grid, pair.h, pair.periodic, yi - s[1]) else {
+                t.beyond += 1;
+                continue;
+            };
+            let Some((j, nj)) = gas_partner(self.base, self.count, cj, (cj == c).then_some(i), r)
+            else {
+                continue;
+            };
+            let (vi, vj) = (gv.at(i), gv.at(j));
+            let mut sg = 0.0;
+            for k in 0..D {
+                sg += s[k] * (vi[k] - vj[k]);
+            }
+            if sg >= 0.0 {
+                continue;
+            }
+            let cm = cell_at(self.grid, pair.h, pair.periodic, yi - 0.5 * s[1]).unwrap_or(c);
+            let num = self.chi[cm] * nj as f64;
+            let lim = half_unit(r >> 32) * self.den * gm;
+            if -sg > gm {
+                t.violations += 1;
+                t.viol = t.viol.max(-sg);
+                if lim >= num * gm {
+                    continue;
+                }
+            } else if lim >= num * (-sg) {
+                continue;
+            }
+            *dissipated += pair.collide(gv, coll, i, j, &s, s[1], true);
+            t.collisions += 1;
+        }
+        t
+    }
+}
+
 /// Step (2) of a batch: bit `q` set if candidate `q` may be accepted on the
 /// current velocities ([`envelope_pretest`]) or has `|g| > g_max` (to be
 /// counted); void candidates and those of other kinds are left clear.
@@ -1806,34 +1954,23 @@ impl<const D: usize> EnskogSlab<D> {
                 // the pending batch: `kb` candidates, `todo` those to test in (3)
                 let mut kb = 0usize;
                 let mut todo = 0u32;
+                let pair = GasPair {
+                    y: gy,
+                    h,
+                    half,
+                    periodic,
+                    alpha,
+                    sampling,
+                    dy,
+                    cells,
+                };
                 // gas collision of the pair (i, j): (i, j, s or h = (s.g) s,
                 // s_y, whether s), s the unit vector from j to i
                 macro_rules! collide_gas {
                     ($i:expr, $j:expr, $hv:expr, $sy:expr, $is_unit:expr) => {{
-                        let (i, j) = ($i, $j);
-                        let (vi, vj) = (gv.at(i), gv.at(j));
-                        let yi = gy[i] as f64;
-                        let yj = yi - $sy;
-                        let (mut a, mut b) = (vi, vj);
-                        dissipated += if $is_unit {
-                            collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &$hv)
-                        } else {
-                            collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &$hv, true)
-                        };
-                        gv.put(i, &a);
-                        gv.put(j, &b);
+                        dissipated += pair.collide(&mut gv, &mut coll, $i, $j, &$hv, $sy, $is_unit);
                         self.totals.collisions += 1;
                         rates[c * rs] += 1.0;
-                        if sampling {
-                            let (mut ei, mut ej) = (0.0, 0.0);
-                            for k in 0..D {
-                                ei += a[k] * a[k] - vi[k] * vi[k];
-                                ej += b[k] * b[k] - vj[k] * vj[k];
-                            }
-                            let de = 0.25 * (ei - ej);
-                            let x = [a[1] - vi[1], a[0] - vi[0], de];
-                            add_segment(&mut coll, yj, yi, &x, dy, cells, h, half, periodic);
-                        }
                     }};
                 }
                 // an impurity candidate of kind `$kind` (species `(kind - 2)/2`,
@@ -2016,6 +2153,32 @@ impl<const D: usize> EnskogSlab<D> {
                     h,
                     periodic,
                 };
+                // uniform proposal, only gas boundary candidates: the
+                // sequential loop in UniformDraw::run
+                let only_uniform =
+                    !binned && kinds.iter().enumerate().all(|(q, &r)| q == 1 || r == 0.0);
+                if only_uniform {
+                    let run = UniformDraw {
+                        c,
+                        total,
+                        scale: kind_scale[1],
+                        split: gsplit,
+                        n_b,
+                        gm,
+                        den: chimax[c] * nmax[c],
+                        base: gbase,
+                        count: gcount,
+                        chi: &chi,
+                        grid: &self.grid,
+                    };
+                    let t = run.run(ncand, rng, &mut gv, &pair, &mut coll, &mut dissipated);
+                    self.totals.candidates += ncand;
+                    self.totals.collisions += t.collisions;
+                    self.totals.violations += t.violations;
+                    self.totals.beyond_wall += t.beyond;
+                    rates[c * rs] += t.collisions as f64;
+                    viol_g[c] = viol_g[c].max(t.viol);
+                }
                 let mut left = if only_boundary { ncand } else { 0 };
                 while left > 0 {
                     kb = left.min(BATCH as u64) as usize;
@@ -2025,7 +2188,11 @@ impl<const D: usize> EnskogSlab<D> {
                     flush!();
                     kb = 0;
                 }
-                for _ in 0..if only_boundary { 0 } else { ncand } {
+                for _ in 0..if only_boundary || only_uniform {
+                    0
+                } else {
+                    ncand
+                } {
                     let mut u = unit(rng.next_u64()) * total;
                     let mut kind = last_kind;
                     for (qq, r) in kinds.iter().enumerate() {
