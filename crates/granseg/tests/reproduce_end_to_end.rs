@@ -630,7 +630,15 @@ fn builtin_recipes_parse_and_expand() {
     let names: Vec<&str> = all.iter().map(|r| r.name.as_str()).collect();
     assert_eq!(
         names,
-        ["fig2a", "fig2b", "fig3", "fig4", "fig5", "lambda_dilute"]
+        [
+            "fig2a",
+            "fig2b",
+            "fig3",
+            "fig4",
+            "fig5",
+            "lambda_dilute",
+            "p0yy_case2"
+        ]
     );
     for b in [Budget::Quick, Budget::Paper] {
         let runs = granseg::recipes::driver::all_runs(&all, b).unwrap();

@@ -113,6 +113,7 @@ fn unknown_figure_is_a_clear_input_error() {
         "fig4",
         "fig5",
         "lambda_dilute",
+        "p0yy_case2",
         "all",
     ] {
         assert!(err.contains(name), "the message lists {name}: {err}");

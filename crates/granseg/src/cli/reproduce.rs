@@ -13,7 +13,8 @@ use std::path::PathBuf;
 /// Arguments of `granseg reproduce`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Figures to reproduce (fig2a, fig2b, fig3, fig4, fig5, lambda_dilute) or `all`.
+    /// Figures to reproduce (fig2a, fig2b, fig3, fig4, fig5, lambda_dilute, p0yy_case2)
+    /// or `all`.
     #[arg(required = true)]
     pub figures: Vec<String>,
     /// Run sizes: `quick` (all figures in minutes) or `paper` (paper-quality error bars).

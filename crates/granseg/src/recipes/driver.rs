@@ -21,6 +21,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "lambda_dilute",
         include_str!("../../../../recipes/lambda_dilute.toml"),
     ),
+    (
+        "p0yy_case2",
+        include_str!("../../../../recipes/p0yy_case2.toml"),
+    ),
 ];
 
 /// The built-in recipes, parsed.

@@ -45,6 +45,11 @@ pub const QUANTITIES: &[(&str, &str)] = &[
          (case_ii_heavy_impurity.md, eq. 4)",
     ),
     (
+        "P0yy_grad",
+        "Case II (dilute): Grad's reduced impurity normal stress P0*_yy = T0_yy/T0 in simple \
+         shear (shear_impurity.md); measured as P0yy_reduced",
+    ),
+    (
         "lambda_star_ns",
         "reduced thermal conductivity lambda/lambda0, NS, Case I (white noise)",
     ),
@@ -294,6 +299,15 @@ pub fn value_at(quantity: &str, pt: &Point) -> Result<f64, TheoryValueError> {
             }
             opt(pred()?.lambda_anisotropic, "impurity_normal_stress")
         }
+        "P0yy_grad" => {
+            if !pt.case_ii {
+                return Err(failed(
+                    quantity,
+                    "defined for Case II only (the sheared impurity's anisotropy)",
+                ));
+            }
+            opt(pred()?.impurity_normal_stress, "impurity_normal_stress")
+        }
         "marginal_mu_first" | "marginal_mu_modified" | "marginal_mu_second" => {
             let level = &quantity["marginal_mu_".len()..];
             if pt.case_ii {
@@ -429,5 +443,21 @@ mu = 4.0",
         )
         .unwrap_err();
         assert!(e.to_string().contains("Case II"), "{e}");
+    }
+
+    #[test]
+    fn grad_normal_stress_is_one_for_identical_impurity_and_below_one_for_heavy() {
+        // the identical impurity has the gas's normal stress, below 1 in shear
+        let pg = granseg_theory::shear::simple_shear::SimpleShearState::new(
+            Dimension::new(3).unwrap(),
+            0.9,
+        )
+        .unwrap()
+        .p_yy;
+        let p1 = value("P0yy_grad", &params("alpha = 0.9\ncase = 'II'")).unwrap();
+        assert!((p1 - pg).abs() < 1e-9 && p1 < 1.0, "{p1} vs {pg}");
+        let p4 = value("P0yy_grad", &params("alpha = 0.9\nmu = 4.0\ncase = 'II'")).unwrap();
+        assert!(p4 < p1, "{p4} vs {p1}");
+        assert!(value("P0yy_grad", &params("alpha = 0.9")).is_err());
     }
 }
