@@ -363,29 +363,7 @@ pub fn temperature_ratio(
             .collect::<Result<Vec<_>>>()?;
         Ok((series.y.clone(), r))
     };
-    let jk = series.jackknife(|blk, lbl| {
-        let (t, n0, t0) = (
-            blk.field(field::T)?,
-            blk.field(&n0name)?,
-            blk.field(&t0name)?,
-        );
-        let (mut num, mut den) = (0.0, 0.0);
-        for i in window.cells() {
-            num += n0[i] * t0[i];
-            den += n0[i] * t[i];
-        }
-        if den.is_nan() || den <= 0.0 {
-            return Err(AnalysisError::BadValue {
-                what: format!("bulk sum of {n0name} T"),
-                value: den,
-                cell: window.first,
-                y: series.y[window.first],
-                sample: lbl.to_string(),
-                range: "> 0 (no impurity in the bulk window)".into(),
-            });
-        }
-        Ok(vec![num / den])
-    })?;
+    let chi = impurity_weighted_ratio(series, window, &n0name, &t0name, field::T)?;
     let slope = profile_fit(series, window, &ratio)?.slope;
     let bend = centred_quadratic(series, window, &ratio, |q, extent| {
         vec![q[2], q[2] * 0.25 * extent * extent / q[0]]
@@ -393,7 +371,7 @@ pub fn temperature_ratio(
     let (curvature, relative_curvature) = (bend[0].estimate, bend[1].estimate);
     Ok(TemperatureRatio {
         species: k,
-        chi: jk[0].estimate,
+        chi,
         slope,
         curvature,
         relative_curvature,
@@ -412,25 +390,32 @@ pub fn impurity_normal_stress(
     k: usize,
 ) -> Result<Estimate> {
     check_blocks(series)?;
-    let (n0name, t0name, tyyname) = (
-        series.impurity_field(k, field::N0),
-        series.impurity_field(k, field::T0),
-        series.impurity_field(k, field::T0YY),
-    );
+    let n0name = series.impurity_field(k, field::N0);
+    let tyyname = series.impurity_field(k, field::T0YY);
+    let t0name = series.impurity_field(k, field::T0);
+    impurity_weighted_ratio(series, window, &n0name, &tyyname, &t0name)
+}
+
+/// `sum n0 a / sum n0 b` over the cells of `window` (`n0` the impurity density field
+/// `n0name`), with its jackknife error over the blocks; an error if the denominator is not
+/// positive (no impurity in the window).
+fn impurity_weighted_ratio(
+    series: &ProfileSeries,
+    window: &BulkWindow,
+    n0name: &str,
+    a: &str,
+    b: &str,
+) -> Result<Estimate> {
     let jk = series.jackknife(|blk, lbl| {
-        let (n0, t0, tyy) = (
-            blk.field(&n0name)?,
-            blk.field(&t0name)?,
-            blk.field(&tyyname)?,
-        );
+        let (n0, x, z) = (blk.field(n0name)?, blk.field(a)?, blk.field(b)?);
         let (mut num, mut den) = (0.0, 0.0);
         for i in window.cells() {
-            num += n0[i] * tyy[i];
-            den += n0[i] * t0[i];
+            num += n0[i] * x[i];
+            den += n0[i] * z[i];
         }
         if den.is_nan() || den <= 0.0 {
             return Err(AnalysisError::BadValue {
-                what: format!("bulk sum of {n0name} {t0name}"),
+                what: format!("bulk sum of {n0name} {b}"),
                 value: den,
                 cell: window.first,
                 y: series.y[window.first],

@@ -106,16 +106,8 @@ fn unknown_figure_is_a_clear_input_error() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("unknown figure `fig9`"), "{err}");
-    for name in [
-        "fig2a",
-        "fig2b",
-        "fig3",
-        "fig4",
-        "fig5",
-        "lambda_dilute",
-        "p0yy_case2",
-        "all",
-    ] {
+    let builtin = granseg::recipes::driver::BUILTIN.iter().map(|(n, _)| *n);
+    for name in builtin.chain(["all"]) {
         assert!(err.contains(name), "the message lists {name}: {err}");
     }
     std::fs::remove_dir_all(&dir).ok();
