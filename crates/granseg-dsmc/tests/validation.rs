@@ -3,6 +3,7 @@
 
 use granseg_analysis::profile::{ProfileSeries, field};
 use granseg_dsmc::config::{DriveKind, WallKind};
+use granseg_dsmc::sums::extra_field;
 use granseg_dsmc::{Dsmc, DsmcConfig, Engine, units};
 
 /// Mean and standard error of block values.
@@ -835,7 +836,7 @@ fn equilibrium_rates(particles: u64, blocks: usize, block_time: f64, seed: u64) 
         ];
         for (k, sp) in c.impurities.iter().enumerate() {
             let n0 = avg(&field::impurity(k, field::N0));
-            let rate0 = avg(&field::impurity(k, "collision_rate0"));
+            let rate0 = avg(&field::impurity(k, extra_field::COLLISION_RATE0));
             let s12 = 0.5 * (1.0 + sp.omega);
             let m12 = sp.mu / (1.0 + sp.mu);
             let nu0 = n
