@@ -711,8 +711,27 @@ impl PartnerBins {
     #[inline(always)]
     fn sample(&self, c: usize, r: u64) -> (usize, f64) {
         let nb = self.lo.len();
-        let q = (((r >> 32) * nb as u64) >> 32) as usize;
-        let f = half_unit(r);
+        self.pick(c, (((r >> 32) * nb as u64) >> 32) as usize, half_unit(r))
+    }
+
+    /// [`PartnerBins::sample`] from 32 random bits `w` (`dsmc_enskog.md`
+    /// 13.2): `w nb = q 2^32 + m`, the column `q` (as the multiply-shift of
+    /// `sample`) and the alias uniform `f = m 2^-32`, which given `q` is
+    /// uniform on a grid of spacing `nb 2^-32` (`1e-8` for the 40 bins at phi
+    /// = 0.2 in the benchmark): the alias decisions and positions in the bin
+    /// have that resolution, against `2^-32` for `sample`.
+    #[inline(always)]
+    fn sample32(&self, c: usize, w: u64) -> (usize, f64) {
+        let nb = self.lo.len();
+        let t = (w & 0xFFFF_FFFF) * nb as u64;
+        self.pick(c, (t >> 32) as usize, half_unit(t))
+    }
+
+    /// The bin of column `q` of cell `c`'s alias table for the alias uniform
+    /// `f`, and `u` in it.
+    #[inline(always)]
+    fn pick(&self, c: usize, q: usize, f: f64) -> (usize, f64) {
+        let nb = self.lo.len();
         let e = c * nb + q;
         let (p, alias, ik, ia) = (
             self.prob[e],
@@ -897,19 +916,15 @@ fn cell_at(grid: &Grid, h: f64, periodic: bool, y: f64) -> Option<usize> {
     }
 }
 
-/// Step (1) of a batch (`dsmc_enskog.md` 11.2, 12.3) in a cell whose
+/// Step (1) of a batch (`dsmc_enskog.md` 11.2, 12.3, 13.2) in a cell whose
 /// candidates are all binned gas boundary candidates (no interior particles,
-/// no impurity candidates): the same draws, in the same order, as the general
-/// loop of `collide_all` (kind uniform, which also draws the first particle;
-/// partner word; bin word), in a function of its own so that its tables stay
-/// in registers.
+/// no impurity candidates), in a function of its own so that its tables stay
+/// in registers: two random words per candidate (first particle and bin;
+/// partner word) where the general loop of `collide_all` draws three (kind
+/// uniform, which also draws the first particle; partner word; bin word).
 struct BoundaryDraw<'a> {
-    /// Cell, its candidate rate (all gas boundary), the factor from the kind
-    /// uniform to a particle, the boundary particles (slots `split..split +
-    /// n_b`), `g_max`.
+    /// Cell, the boundary particles (slots `split..split + n_b`), `g_max`.
     c: usize,
-    total: f64,
-    scale: f64,
     split: usize,
     n_b: usize,
     gm: f64,
@@ -929,19 +944,17 @@ impl BoundaryDraw<'_> {
     fn fill(&self, rng: &mut Rng, batch: &mut [Candidate]) -> u64 {
         let mut beyond = 0;
         let nb = self.bins.lo.len();
-        let last = self.n_b.saturating_sub(1);
         // two loops (the random draws, then the partner geometry): shorter
         // dependency chains per loop body, so more candidates overlap
         for bc in batch.iter_mut() {
-            let mut u = unit(rng.next_u64()) * self.total;
-            // the kind loop of the general path (a kind uniform rounded up to
-            // the total leaves it reduced by the total)
-            if u >= self.total {
-                u -= self.total;
-            }
-            let li = ((u * self.scale) as i64 as usize).min(last);
+            // two words per candidate (`dsmc_enskog.md` 13.2): the first
+            // particle from the high 32 bits of the first (multiply-shift,
+            // uniform on the `n_b` boundary particles), the bin and `u` from
+            // its low 32 bits; the partner word
+            let a = rng.next_u64();
+            let li = (((a >> 32) * self.n_b as u64) >> 32) as usize;
             let r = rng.next_u64();
-            let (bin, u) = self.bins.sample(self.c, rng.next_u64());
+            let (bin, u) = self.bins.sample32(self.c, a);
             bc.kind = 1;
             bc.li = li;
             bc.r = r;
@@ -1126,12 +1139,19 @@ impl UniformDraw<'_> {
 #[inline(never)]
 fn pretest_mask<const D: usize>(batch: &[Candidate], v: &Columns<'_, D>, gm: f64) -> u32 {
     let mut todo = 0u32;
+    // the columns sliced to one length: one bounds check per particle
+    let n = v.v[0].len();
+    let (c0, c1, c2) = (&v.v[0][..n], &v.v[1][..n], &v.v[D - 1][..n]);
     for (q, bc) in batch.iter().enumerate() {
         if bc.j == usize::MAX {
             continue;
         }
-        let (vi, vj) = (v.at(bc.i), v.at(bc.j));
-        let g = [vi[0] - vj[0], vi[1] - vj[1], vi[D - 1] - vj[D - 1]];
+        let (i, j) = (bc.i, bc.j);
+        let g = [
+            c0[i] as f64 - c0[j] as f64,
+            c1[i] as f64 - c1[j] as f64,
+            c2[i] as f64 - c2[j] as f64,
+        ];
         let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
         let pass = envelope_pretest(bc.x, bc.k, bc.kb2, bc.u, &g) | (g2 > gm * gm);
         todo |= u32::from(pass) << q;
@@ -2140,8 +2160,6 @@ impl<const D: usize> EnskogSlab<D> {
                     binned && kinds.iter().enumerate().all(|(q, &r)| q == 1 || r == 0.0);
                 let draw = BoundaryDraw {
                     c,
-                    total,
-                    scale: kind_scale[1],
                     split: gsplit,
                     n_b,
                     gm,
@@ -2788,6 +2806,73 @@ impl EnskogRun {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `(nu/nu_B, p/(nT))` with block errors of a homogeneous elastic gas
+    /// (periodic, no impurities, binned proposal, cells of `sigma/4`): every
+    /// candidate is a gas boundary candidate, the path of `BoundaryDraw` (the
+    /// benchmark's), which the impurity tests of `tests/enskog_binned.rs` do
+    /// not take (their cells hold impurities).
+    fn gas_only_binned(phi: f64, particles: u64, blocks: usize, seed: u64) -> [(f64, f64); 2] {
+        let mut c = DsmcConfig::new(3, particles, 10.0);
+        c.system.h = None;
+        c.system.h_sigma = Some(20.0);
+        c.system.density = Some(density_for_volume_fraction(3, phi));
+        c.numerics.cells = Some(80);
+        c.numerics.dt = Some(0.04);
+        c.sampling.block_time = 4.0;
+        c.walls.lower.kind = WallKind::Specular;
+        c.walls.upper.kind = WallKind::Specular;
+        c.drive.kind = DriveKind::Elastic;
+        c.numerics.enskog_proposal = Some(EnskogProposal::Binned);
+        let mut e = EnskogSlab::<3>::new(&c, EnskogOptions { periodic: true }, seed).unwrap();
+        let s = e.run_blocks(2.0, blocks);
+        let (mut a, mut b) = (vec![], vec![]);
+        for blk in &s.blocks {
+            let avg = |name: &str| {
+                let v = &blk.fields[name];
+                v.iter().sum::<f64>() / v.len() as f64
+            };
+            let n = avg(field::N);
+            let (nv, tv) = (&blk.fields[field::N], &blk.fields[field::T]);
+            let t = nv.iter().zip(tv).map(|(x, y)| x * y).sum::<f64>() / nv.len() as f64 / n;
+            a.push(2.0 * avg(field::COLLISION_RATE) / n / (4.0 * PI.sqrt() * n * t.sqrt()));
+            b.push(avg(field::PYY) / (n * t));
+        }
+        let me = |x: &[f64]| {
+            let e = granseg_analysis::stats::block_mean(x).unwrap();
+            (e.value, e.error)
+        };
+        [me(&a), me(&b)]
+    }
+
+    /// The gas-only binned path against Carnahan-Starling (independent closed
+    /// forms): `nu/nu_B = g(phi)`, `p/(nT) = 1 + 4 phi g(phi)`, within 4 block
+    /// errors plus the `O(dt^2, dy)` allowance of 0.5% of the tests of
+    /// `tests/enskog_binned.rs` (`dsmc_enskog.md` 13.4).
+    fn check_gas_only_binned(phi: f64, particles: u64, blocks: usize, seed: u64) {
+        let [a, b] = gas_only_binned(phi, particles, blocks, seed);
+        let g = contact::contact_value(Dimension::Three, phi).unwrap();
+        let z = contact::compressibility_factor(Dimension::Three, 1.0, phi).unwrap();
+        println!(
+            "gas-only binned, phi = {phi}: nu/nu_B = {:.4} +- {:.4} (g = {g:.4}); p/nT = {:.4} +- {:.4} ({z:.4})",
+            a.0, a.1, b.0, b.1
+        );
+        assert!((a.0 - g).abs() < 4.0 * a.1 + 0.005 * g, "nu");
+        assert!((b.0 - z).abs() < 4.0 * b.1 + 0.005 * z, "p");
+    }
+
+    #[test]
+    fn gas_only_binned_gives_the_enskog_rate_and_pressure() {
+        check_gas_only_binned(0.1, 8000, 12, 51);
+        check_gas_only_binned(0.2, 8000, 12, 52);
+    }
+
+    #[test]
+    #[ignore]
+    fn gas_only_binned_gives_the_enskog_rate_and_pressure_long() {
+        check_gas_only_binned(0.1, 40000, 40, 61);
+        check_gas_only_binned(0.2, 40000, 40, 62);
+    }
 
     /// [`azimuthal_mean`] against the midpoint rule of `(A - b cos phi)_+`
     /// (an independent quadrature), and its squeeze `A_+ <= F <= A_+ + b/pi`.
