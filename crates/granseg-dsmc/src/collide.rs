@@ -356,7 +356,10 @@ impl Directions {
     #[inline(always)]
     fn take(&mut self, rng: &mut Rng) -> [f64; 3] {
         while self.next == self.len {
-            let r: [u64; DIRECTIONS] = std::array::from_fn(|_| rng.next_u64());
+            let mut r = [0u64; DIRECTIONS];
+            for w in r.iter_mut() {
+                *w = rng.next_u64();
+            }
             self.refill(&r);
         }
         let n = self.n[self.next];
@@ -454,26 +457,15 @@ const GAS: usize = usize::MAX;
 /// majorant of `|g|` (raised when exceeded, for the next steps); `gmax0[k]`
 /// the impurity-gas majorants. `out0[k]` receives the impurity collisions.
 ///
-/// The candidates are handled in batches of [`BATCH`] (d = 3;
-/// `docs/derivations/dsmc_performance.md` 13): (1) the random words of every
-/// candidate of the batch (kind, pair, acceptance threshold `u g_max`);
-/// (2) the gas-gas test `g^2 > g_max^2 or (u g_max)^2 < g^2` on the
-/// velocities at the start of the batch, without branches, into a bit mask
-/// (impurity candidates are always set); (3) the set bits in order: the
-/// candidate is tested again on the current velocities and, if accepted,
-/// collided; a gas-gas collision of `(i, j)` sets the bits of the later
-/// candidates of the batch that involve `i` or `j`. A candidate whose bit
-/// stays clear failed the test on velocities that are still its current
-/// ones, so every accept/reject decision is that of the sequential loop with
-/// the same random words; only the assignment of the (independent, uniform)
-/// words to the candidates differs, which leaves the Markov chain unchanged.
-/// (Impurity collisions change only the impurity: test-particle rule.)
+/// d = 3 with at most [`ONE_WORD_MAX`] gas particles: the candidates in
+/// batches of [`BATCH`] ([`batches_3d`], `docs/derivations/dsmc_performance.md`
+/// 13 and 15); otherwise one candidate after the other ([`sequential`]).
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
+pub(crate) fn collide_cell<const D: usize>(
     p: &CellParams,
     species: &[SpeciesKernel],
-    gas: &mut S,
-    imp: &mut [S],
+    gas: &mut Columns<'_, D>,
+    imp: &mut [Columns<'_, D>],
     gmax: &mut f64,
     gmax0: &mut [f64],
     out: &mut CellOut,
@@ -512,71 +504,272 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
             Err(_) => mean.round() as u64,
         }
     };
-    // a local copy of the generator (kept in registers; written back at the end)
-    let rng_out = rng;
-    let mut local = rng_out.clone();
-    let rng = &mut local;
-    let g_max = *gmax;
-    let gm2 = g_max * g_max;
-    let mut g_max_new = g_max;
-    let alpha = p.alpha;
-    let only_gas = species.is_empty();
-    // largest violating |g| per species (majorants are raised after the step)
-    let mut vmax0 = vec![0.0f64; species.len()];
-    let mut dirs = Directions::new();
-    // batches (and indices below 2^16) in d = 3 with n <= 2^16
-    let one_word = D == 3 && n <= ONE_WORD_MAX;
-    let batch = if one_word { BATCH } else { 1 };
+    // the generator and the counters in a local `Stage` (kept in registers;
+    // written back at the end)
+    let mut st = Stage {
+        ncand,
+        kinds: Kinds {
+            total,
+            rate_g,
+            rates: &rates,
+        },
+        g_max: *gmax,
+        g_max_new: *gmax,
+        alpha: p.alpha,
+        species,
+        gmax0,
+        // largest violating |g| per species (majorants are raised after the step)
+        vmax0: vec![0.0f64; species.len()],
+        out: *out,
+        out0,
+        dirs: Directions::new(),
+        rng: rng.clone(),
+    };
+    if D == 3 && n <= ONE_WORD_MAX {
+        let [x, y, z] = &mut gas.v[..] else {
+            unreachable!("d = 3")
+        };
+        batches_3d([&mut **x, &mut **y, &mut **z], imp, &mut st);
+    } else {
+        sequential(gas, imp, &mut st);
+    }
+    let (g_max_new, vmax0) = (st.g_max_new, st.vmax0);
+    (*rng, *out) = (st.rng, st.out);
+    *gmax = g_max_new;
+    for (k, m) in vmax0.iter().enumerate() {
+        if *m > gmax0[k] {
+            gmax0[k] = *m;
+        }
+    }
+}
+
+/// The rates of the merged candidate process of a cell: gas-gas `rate_g`,
+/// impurity species `rates[k]`, `total` their sum.
+struct Kinds<'a> {
+    total: f64,
+    rate_g: f64,
+    rates: &'a [f64],
+}
+
+impl Kinds<'_> {
+    /// The kind of the next candidate, [`GAS`] or the species `k`: one word
+    /// `u` and `u total` against the cumulative rates (no word without
+    /// impurities).
+    #[inline(always)]
+    fn draw(&self, rng: &mut Rng) -> usize {
+        if self.rates.is_empty() {
+            return GAS;
+        }
+        let mut u = unit(rng.next_u64()) * self.total;
+        if u < self.rate_g {
+            return GAS;
+        }
+        u -= self.rate_g;
+        for (k, r) in self.rates.iter().enumerate() {
+            if u < *r {
+                return k;
+            }
+            u -= r;
+        }
+        self.rates.len() - 1
+    }
+}
+
+/// The state of the collision stage of one cell (inputs, counters, the
+/// direction buffer and a copy of the cell's generator). Used only in
+/// functions inlined into [`collide_cell`], so that it lives in registers.
+struct Stage<'a> {
+    ncand: u64,
+    kinds: Kinds<'a>,
+    /// The gas-gas majorant of the step and the largest `|g|` seen.
+    g_max: f64,
+    g_max_new: f64,
+    alpha: f64,
+    species: &'a [SpeciesKernel],
+    gmax0: &'a [f64],
+    vmax0: Vec<f64>,
+    out: CellOut,
+    out0: &'a mut [CellOut],
+    dirs: Directions,
+    rng: Rng,
+}
+
+impl Stage<'_> {
+    /// The words of an impurity candidate of species `k` (`nk` of them, `n`
+    /// gas particles): impurity and gas partner from the 32-bit halves of
+    /// one word, then the threshold word; returns `(i, j, (u g0max_k)^2)`.
+    #[inline(always)]
+    fn impurity_words(&mut self, k: usize, nk: usize, n: usize) -> (usize, usize, f64) {
+        self.out0[k].candidates += 1;
+        let r = self.rng.next_u64();
+        let i = (((r >> 32) * nk as u64) >> 32) as usize;
+        let j = (((r & 0xFFFF_FFFF) * n as u64) >> 32) as usize;
+        let lim = unit(self.rng.next_u64()) * self.gmax0[k];
+        (i, j, lim * lim)
+    }
+
+    /// An impurity candidate of species `k`: impurity `i`, gas partner
+    /// velocity `vj`, threshold `lim2 = (u g0max_k)^2`: tested on the current
+    /// velocities and collided by the test-particle rule (only the impurity
+    /// changes).
+    #[inline(always)]
+    fn impurity_candidate<const D: usize>(
+        &mut self,
+        k: usize,
+        imps: &mut Columns<'_, D>,
+        i: usize,
+        vj: [f64; D],
+        lim2: f64,
+    ) {
+        let sp = &self.species[k];
+        let vi = imps.at(i);
+        let mut g = [0.0; D];
+        let mut g2 = 0.0;
+        for kk in 0..D {
+            g[kk] = vi[kk] - vj[kk];
+            g2 += g[kk] * g[kk];
+        }
+        let gm = self.gmax0[k];
+        let o = &mut self.out0[k];
+        if g2 > gm * gm {
+            o.violations += 1;
+            self.vmax0[k] = self.vmax0[k].max(g2.sqrt());
+        } else if lim2 >= g2 {
+            return;
+        }
+        let mut a = vi;
+        o.dissipated += if D == 3 {
+            let h = impulse_from_direction(&g, g2, &self.dirs.take(&mut self.rng));
+            let mut b = vj;
+            collide_pair_h(&mut a, &mut b, sp.mass, 1.0, sp.alpha0, &h, false)
+        } else {
+            let s = contact_direction(&g, g2, &mut self.rng);
+            collide_test_particle(&mut a, &vj, sp.mass, 1.0, sp.alpha0, &s)
+        };
+        imps.put(i, &a);
+        o.collisions += 1;
+    }
+
+    /// An accepted gas-gas candidate with relative velocity `g = vi - vj`
+    /// (`|g|^2 = g2`, `|g| = gn`): d = 3 the impulse form with a buffered
+    /// direction, d = 2 [`contact_direction`]. Updates `vi`, `vj` and the
+    /// counters.
+    #[inline(always)]
+    fn gas_collision<const D: usize>(
+        &mut self,
+        vi: &mut [f64; D],
+        vj: &mut [f64; D],
+        g: &[f64; D],
+        g2: f64,
+        gn: f64,
+    ) {
+        self.out.dissipated += if D == 3 {
+            let h = impulse_with_norm(g, gn, &self.dirs.take(&mut self.rng));
+            collide_pair_h(vi, vj, 1.0, 1.0, self.alpha, &h, true)
+        } else {
+            let s = contact_direction(g, g2, &mut self.rng);
+            collide_pair(vi, vj, 1.0, 1.0, self.alpha, &s)
+        };
+        self.out.collisions += 1;
+    }
+}
+
+/// The candidates one after the other (d = 2, or more than [`ONE_WORD_MAX`]
+/// gas particles): kind, pair and threshold from separate words ([`pair`],
+/// [`unit`]), the test on the current velocities, the collision.
+#[inline(always)]
+fn sequential<const D: usize>(
+    gas: &mut Columns<'_, D>,
+    imp: &mut [Columns<'_, D>],
+    st: &mut Stage<'_>,
+) {
+    let n = gas.count();
+    let gm2 = st.g_max * st.g_max;
+    for _ in 0..st.ncand {
+        let k = st.kinds.draw(&mut st.rng);
+        if k != GAS {
+            let (i, j, lim2) = st.impurity_words(k, imp[k].count(), n);
+            st.impurity_candidate(k, &mut imp[k], i, gas.at(j), lim2);
+            continue;
+        }
+        st.out.candidates += 1;
+        let (i, j) = pair(st.rng.next_u64(), n);
+        let lim = unit(st.rng.next_u64()) * st.g_max;
+        let (mut vi, mut vj) = (gas.at(i), gas.at(j));
+        let g: [f64; D] = std::array::from_fn(|k| vi[k] - vj[k]);
+        let mut g2 = 0.0;
+        for gk in g.iter() {
+            g2 += gk * gk;
+        }
+        if g2 > gm2 {
+            st.out.violations += 1;
+            st.g_max_new = st.g_max_new.max(g2.sqrt());
+        } else if lim * lim >= g2 {
+            continue;
+        }
+        st.gas_collision(&mut vi, &mut vj, &g, g2, g2.sqrt());
+        gas.put(i, &vi);
+        gas.put(j, &vj);
+    }
+}
+
+/// d = 3, at most [`ONE_WORD_MAX`] gas particles (columns `v`, one common
+/// length `n`): the candidates in batches of [`BATCH`]
+/// (`docs/derivations/dsmc_performance.md` 13, 15):
+///
+/// 1. the random words of every candidate of the batch (kind, pair and
+///    acceptance threshold `(u g_max)^2` from one word, [`pair_and_unit`]);
+/// 2. for all lanes ([`batch_test`]), `g`, `g^2` and `|g|` from the
+///    velocities at the start of the batch, and without branches the bit
+///    mask of the candidates that the sequential test would not reject
+///    (`g^2 > g_max^2 or (u g_max)^2 < g^2`, or NaN); impurity candidates
+///    are always set;
+/// 3. the set bits in order: a candidate that is not stale collides with
+///    the `g`, `g^2`, `|g|` of (2), a stale one is tested again on the
+///    current velocities; a gas-gas collision of `(i, j)` marks the later
+///    candidates of the batch that involve `i` or `j` ([`Marks`]) as to
+///    visit and stale.
+///
+/// A candidate whose bit stays clear failed the test on velocities that are
+/// still its current ones, so every accept/reject decision is that of the
+/// sequential loop with the same random words; only the assignment of the
+/// (independent, uniform) words to the candidates differs, which leaves the
+/// Markov chain unchanged. (Impurity collisions change only the impurity:
+/// test-particle rule.)
+#[inline(always)]
+fn batches_3d<const D: usize>(v: [&mut [f32]; 3], imp: &mut [Columns<'_, D>], st: &mut Stage<'_>) {
+    // one length for the three columns: one bounds check per index
+    let [x, y, z] = v;
+    let n = x.len();
+    let (y, z) = (&mut y[..n], &mut z[..n]);
+    let gm2 = st.g_max * st.g_max;
     // per candidate of the batch: kind, the gas pair (0, 0 for an impurity
     // candidate), the impurity pair (impurity, gas partner) and (u g_max)^2
     let mut kind = [GAS; BATCH];
     let (mut gi, mut gj) = ([0u32; BATCH], [0u32; BATCH]);
     let (mut ii, mut ij) = ([0usize; BATCH], [0usize; BATCH]);
     let mut lim2 = [0.0f64; BATCH];
-    // (2): g^2 and |g| per candidate
-    let (mut g2s, mut gns) = ([0.0f64; BATCH], [0.0f64; BATCH]);
-    let mut left = ncand;
+    // (2): g, g^2 and |g| per candidate
+    let mut lanes = Lanes::default();
+    let mut left = st.ncand;
     while left > 0 {
-        let kb = left.min(batch as u64) as usize;
+        let kb = left.min(BATCH as u64) as usize;
         left -= kb as u64;
         // (1) the random words
         let mut imp_mask = 0u32;
         for q in 0..kb {
-            let mut k = GAS;
-            if !only_gas {
-                let mut u = unit(rng.next_u64()) * total;
-                if u >= rate_g {
-                    u -= rate_g;
-                    k = rates.len() - 1;
-                    for (kk, r) in rates.iter().enumerate() {
-                        if u < *r {
-                            k = kk;
-                            break;
-                        }
-                        u -= r;
-                    }
-                }
-            }
+            let k = st.kinds.draw(&mut st.rng);
             kind[q] = k;
             if k == GAS {
-                out.candidates += 1;
-                let (i, j, u) = if one_word {
-                    pair_and_unit(rng.next_u64(), n)
-                } else {
-                    let (i, j) = pair(rng.next_u64(), n);
-                    (i, j, unit(rng.next_u64()))
-                };
+                st.out.candidates += 1;
+                let (i, j, u) = pair_and_unit(st.rng.next_u64(), n);
                 gi[q] = i as u32;
                 gj[q] = j as u32;
-                let lim = u * g_max;
+                let lim = u * st.g_max;
                 lim2[q] = lim * lim;
             } else {
-                out0[k].candidates += 1;
-                let r = rng.next_u64();
-                ii[q] = (((r >> 32) * imp[k].count() as u64) >> 32) as usize;
-                ij[q] = (((r & 0xFFFF_FFFF) * n as u64) >> 32) as usize;
-                let lim = unit(rng.next_u64()) * gmax0[k];
-                lim2[q] = lim * lim;
+                let (i, j, l2) = st.impurity_words(k, imp[k].count(), n);
+                (ii[q], ij[q], lim2[q]) = (i, j, l2);
                 gi[q] = 0;
                 gj[q] = 0;
                 imp_mask |= 1 << q;
@@ -584,129 +777,249 @@ pub(crate) fn collide_cell<const D: usize, S: Velocities<D>>(
         }
         // (2) the gas-gas tests on the velocities at the start of the batch,
         // over the whole batch (lanes past kb hold valid indices of earlier
-        // candidates and are masked out); |g| is kept for the candidates
-        // whose particles do not change before their turn
-        let mut todo = imp_mask;
-        // candidates whose particles may have changed since (2): tested again
-        let mut stale = !0u32;
-        if batch > 1 {
-            for q in 0..BATCH {
-                let (vi, vj) = (gas.at(gi[q] as usize), gas.at(gj[q] as usize));
-                let mut g2 = 0.0;
-                for k in 0..D {
-                    let g = vi[k] - vj[k];
-                    g2 += g * g;
-                }
-                g2s[q] = g2;
-            }
-            let mut pass = 0u32;
-            for q in 0..BATCH {
-                let g2 = g2s[q];
-                gns[q] = g2.sqrt();
-                // the complement of the rejection of (3) (NaN: not rejected)
-                let p = (g2 > gm2) | (lim2[q] < g2) | g2.is_nan();
-                pass |= u32::from(p) << q;
-            }
-            todo |= pass & !imp_mask;
-            stale = imp_mask;
-        } else {
-            todo = 1;
-        }
+        // candidates and are masked out)
+        let pass = batch_test([&*x, &*y, &*z], &gi, &gj, &lim2, gm2, &mut lanes);
         let valid = (1u32 << kb) - 1;
-        todo &= valid;
+        let mut todo = (pass | imp_mask) & valid;
+        // candidates whose particles may have changed since (2): tested again
+        let mut stale = imp_mask;
+        let marks = Marks::new(&gi, &gj);
         // (3) the set bits in order
         while todo != 0 {
             let q = todo.trailing_zeros() as usize;
             todo &= todo - 1;
             let k = kind[q];
-            if k == GAS {
-                let (i, j) = (gi[q] as usize, gj[q] as usize);
-                let (vi, vj) = (gas.at(i), gas.at(j));
-                let g: [f64; D] = std::array::from_fn(|k| vi[k] - vj[k]);
-                // g^2 and |g| are those of (2) unless the candidate is stale
-                let (g2, gn) = if stale & (1 << q) != 0 {
-                    let mut g2 = 0.0;
-                    for gk in g.iter() {
-                        g2 += gk * gk;
-                    }
-                    if g2 > gm2 {
-                        out.violations += 1;
-                        g_max_new = g_max_new.max(g2.sqrt());
-                    } else if lim2[q] >= g2 {
-                        continue;
-                    }
-                    (g2, g2.sqrt())
-                } else {
-                    let g2 = g2s[q];
-                    if g2 > gm2 {
-                        out.violations += 1;
-                        g_max_new = g_max_new.max(gns[q]);
-                    }
-                    (g2, gns[q])
-                };
-                let (mut a, mut b) = (vi, vj);
-                out.dissipated += if D == 3 {
-                    let h = impulse_with_norm(&g, gn, &dirs.take(rng));
-                    collide_pair_h(&mut a, &mut b, 1.0, 1.0, alpha, &h, true)
-                } else {
-                    let s = contact_direction(&g, g2, rng);
-                    collide_pair(&mut a, &mut b, 1.0, 1.0, alpha, &s)
-                };
-                gas.put(i, &a);
-                gas.put(j, &b);
-                out.collisions += 1;
-                // later candidates of the batch that involve i or j: tested
-                // again in (3) on the current velocities whatever (2) said
-                if batch > 1 {
-                    let (iu, ju) = (i as u32, j as u32);
-                    let mut hit = 0u32;
-                    for q2 in 0..BATCH {
-                        let h = (gi[q2] == iu) | (gi[q2] == ju) | (gj[q2] == iu) | (gj[q2] == ju);
-                        hit |= u32::from(h) << q2;
-                    }
-                    let hit = hit & valid & (!1u32 << q);
-                    todo |= hit;
-                    stale |= hit;
-                }
-            } else {
-                let sp = &species[k];
-                let o = &mut out0[k];
-                let imps = &mut imp[k];
-                let (i, j) = (ii[q], ij[q]);
-                let (vi, vj) = (imps.at(i), gas.at(j));
-                let mut g = [0.0; D];
-                let mut g2 = 0.0;
-                for kk in 0..D {
-                    g[kk] = vi[kk] - vj[kk];
-                    g2 += g[kk] * g[kk];
-                }
-                let gm = gmax0[k];
-                if g2 > gm * gm {
-                    o.violations += 1;
-                    vmax0[k] = vmax0[k].max(g2.sqrt());
+            if k != GAS {
+                let j = ij[q];
+                let vj = std::array::from_fn(|c| [&*x, &*y, &*z][c][j] as f64);
+                st.impurity_candidate(k, &mut imp[k], ii[q], vj, lim2[q]);
+                continue;
+            }
+            let (i, j) = (gi[q] as usize, gj[q] as usize);
+            let mut vi = [x[i] as f64, y[i] as f64, z[i] as f64];
+            let mut vj = [x[j] as f64, y[j] as f64, z[j] as f64];
+            // g, g^2 and |g| are those of (2) unless the candidate is stale
+            let (g, g2, gn) = if stale & (1 << q) != 0 {
+                let g: [f64; 3] = std::array::from_fn(|c| vi[c] - vj[c]);
+                let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+                if g2 > gm2 {
+                    st.out.violations += 1;
+                    st.g_max_new = st.g_max_new.max(g2.sqrt());
                 } else if lim2[q] >= g2 {
                     continue;
                 }
-                let mut a = vi;
-                o.dissipated += if D == 3 {
-                    let h = impulse_from_direction(&g, g2, &dirs.take(rng));
-                    let mut b = vj;
-                    collide_pair_h(&mut a, &mut b, sp.mass, 1.0, sp.alpha0, &h, false)
-                } else {
-                    let s = contact_direction(&g, g2, rng);
-                    collide_test_particle(&mut a, &vj, sp.mass, 1.0, sp.alpha0, &s)
-                };
-                imps.put(i, &a);
-                o.collisions += 1;
-            }
+                (g, g2, g2.sqrt())
+            } else {
+                let g2 = lanes.g2[q];
+                if g2 > gm2 {
+                    st.out.violations += 1;
+                    st.g_max_new = st.g_max_new.max(lanes.gn[q]);
+                }
+                (std::array::from_fn(|c| lanes.g[c][q]), g2, lanes.gn[q])
+            };
+            st.gas_collision(&mut vi, &mut vj, &g, g2, gn);
+            (x[i], y[i], z[i]) = (vi[0] as f32, vi[1] as f32, vi[2] as f32);
+            (x[j], y[j], z[j]) = (vj[0] as f32, vj[1] as f32, vj[2] as f32);
+            // later candidates of the batch that involve i or j: tested
+            // again in (3) on the current velocities whatever (2) said
+            let hit = marks.hits(i as u32, j as u32) & valid & (!1u32 << q);
+            todo |= hit;
+            stale |= hit;
         }
     }
-    *rng_out = local;
-    *gmax = g_max_new;
-    for (k, m) in vmax0.iter().enumerate() {
-        if *m > gmax0[k] {
-            gmax0[k] = *m;
+}
+
+/// Step (2) of [`batches_3d`] per lane: `g = v_i - v_j` (by component),
+/// `g^2 = (g_x^2 + g_y^2) + g_z^2` and `|g|`, in `f64` from the stored `f32`.
+#[derive(Default)]
+struct Lanes {
+    g: [[f64; BATCH]; 3],
+    g2: [f64; BATCH],
+    gn: [f64; BATCH],
+}
+
+/// Step (2) of [`batches_3d`]: fills `lanes` for the pairs `(gi, gj)` and
+/// returns the mask of the lanes that the sequential test would not reject
+/// (`g^2 > gm2`, or `lim2 < g^2`, or `g^2` NaN). AVX2: four lanes per
+/// register, the twelve `f32` of a register's six components gathered by
+/// scalar loads and converted together; the same operations in the same
+/// order as the scalar fallback (no FMA), so the same bits.
+#[inline(always)]
+fn batch_test(
+    v: [&[f32]; 3],
+    gi: &[u32; BATCH],
+    gj: &[u32; BATCH],
+    lim2: &[f64; BATCH],
+    gm2: f64,
+    lanes: &mut Lanes,
+) -> u32 {
+    #[cfg(target_feature = "avx2")]
+    {
+        // SAFETY: compiled only for targets with AVX2 (the build's target
+        // features), where the AVX2 instructions of `batch_test_avx2` exist.
+        unsafe { batch_test_avx2(v, gi, gj, lim2, gm2, lanes) }
+    }
+    #[cfg(not(target_feature = "avx2"))]
+    {
+        let mut pass = 0u32;
+        for q in 0..BATCH {
+            let (i, j) = (gi[q] as usize, gj[q] as usize);
+            let g: [f64; 3] = std::array::from_fn(|c| v[c][i] as f64 - v[c][j] as f64);
+            let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+            for c in 0..3 {
+                lanes.g[c][q] = g[c];
+            }
+            lanes.g2[q] = g2;
+            lanes.gn[q] = g2.sqrt();
+            // the complement of the rejection of (3) (NaN: not rejected)
+            let p = (g2 > gm2) | (lim2[q] < g2) | g2.is_nan();
+            pass |= u32::from(p) << q;
         }
+        pass
+    }
+}
+
+/// AVX2 body of [`batch_test`].
+#[cfg(target_feature = "avx2")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn batch_test_avx2(
+    v: [&[f32]; 3],
+    gi: &[u32; BATCH],
+    gj: &[u32; BATCH],
+    lim2: &[f64; BATCH],
+    gm2: f64,
+    lanes: &mut Lanes,
+) -> u32 {
+    use std::arch::x86_64::*;
+    let gm2v = _mm256_set1_pd(gm2);
+    let mut pass = 0u32;
+    for c in 0..BATCH / 4 {
+        let q = 4 * c;
+        let col = |w: &[f32], p: &[u32; BATCH]| {
+            _mm256_cvtps_pd(_mm_setr_ps(
+                w[p[q] as usize],
+                w[p[q + 1] as usize],
+                w[p[q + 2] as usize],
+                w[p[q + 3] as usize],
+            ))
+        };
+        let g: [__m256d; 3] = std::array::from_fn(|k| _mm256_sub_pd(col(v[k], gi), col(v[k], gj)));
+        let g2 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(g[0], g[0]), _mm256_mul_pd(g[1], g[1])),
+            _mm256_mul_pd(g[2], g[2]),
+        );
+        let l2 = _mm256_setr_pd(lim2[q], lim2[q + 1], lim2[q + 2], lim2[q + 3]);
+        // the complement of the rejection of (3) (NaN: not rejected)
+        let p = _mm256_or_pd(
+            _mm256_or_pd(
+                _mm256_cmp_pd::<_CMP_GT_OQ>(g2, gm2v),
+                _mm256_cmp_pd::<_CMP_LT_OQ>(l2, g2),
+            ),
+            _mm256_cmp_pd::<_CMP_UNORD_Q>(g2, g2),
+        );
+        pass |= (_mm256_movemask_pd(p) as u32) << q;
+        let store = |dst: &mut [f64; BATCH], x: __m256d| {
+            let d = &mut dst[q..q + 4];
+            // SAFETY: `d` is four f64 in bounds (sliced above); unaligned store.
+            unsafe { _mm256_storeu_pd(d.as_mut_ptr(), x) }
+        };
+        for (k, gk) in g.iter().enumerate() {
+            store(&mut lanes.g[k], *gk);
+        }
+        store(&mut lanes.g2, g2);
+        store(&mut lanes.gn, _mm256_sqrt_pd(g2));
+    }
+    pass
+}
+
+/// The gas indices of the candidates of a batch, for the marking after a
+/// gas-gas collision (step 3 of [`batches_3d`]): the lanes whose pair shares
+/// a particle with `(i, j)`. AVX2: the 16 indices of each side as `u16`
+/// lanes of one register (indices below [`ONE_WORD_MAX`]), four `vpcmpeqw`.
+#[derive(Clone, Copy)]
+struct Marks {
+    #[cfg(target_feature = "avx2")]
+    lanes: [std::arch::x86_64::__m256i; 2],
+    #[cfg(not(target_feature = "avx2"))]
+    lanes: [[u32; BATCH]; 2],
+}
+
+impl Marks {
+    #[inline(always)]
+    fn new(gi: &[u32; BATCH], gj: &[u32; BATCH]) -> Self {
+        #[cfg(target_feature = "avx2")]
+        {
+            // SAFETY: compiled only for targets with AVX2.
+            unsafe { Self::new_avx2(gi, gj) }
+        }
+        #[cfg(not(target_feature = "avx2"))]
+        {
+            Marks { lanes: [*gi, *gj] }
+        }
+    }
+
+    #[cfg(target_feature = "avx2")]
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn new_avx2(gi: &[u32; BATCH], gj: &[u32; BATCH]) -> Self {
+        use std::arch::x86_64::*;
+        // u32 -> u16 (all below 2^16): packus works within 128-bit halves,
+        // the permutation restores the lane order
+        let pack = |p: &[u32; BATCH]| {
+            let h = |o: usize| {
+                _mm256_setr_epi32(
+                    p[o] as i32,
+                    p[o + 1] as i32,
+                    p[o + 2] as i32,
+                    p[o + 3] as i32,
+                    p[o + 4] as i32,
+                    p[o + 5] as i32,
+                    p[o + 6] as i32,
+                    p[o + 7] as i32,
+                )
+            };
+            _mm256_permute4x64_epi64::<0b11_01_10_00>(_mm256_packus_epi32(h(0), h(8)))
+        };
+        Marks {
+            lanes: [pack(gi), pack(gj)],
+        }
+    }
+
+    /// Bit `q` set if candidate `q` involves `i` or `j`.
+    #[inline(always)]
+    fn hits(&self, i: u32, j: u32) -> u32 {
+        #[cfg(target_feature = "avx2")]
+        {
+            // SAFETY: compiled only for targets with AVX2.
+            unsafe { self.hits_avx2(i, j) }
+        }
+        #[cfg(not(target_feature = "avx2"))]
+        {
+            let [a, b] = &self.lanes;
+            let mut hit = 0u32;
+            for q in 0..BATCH {
+                let h = (a[q] == i) | (a[q] == j) | (b[q] == i) | (b[q] == j);
+                hit |= u32::from(h) << q;
+            }
+            hit
+        }
+    }
+
+    #[cfg(target_feature = "avx2")]
+    #[target_feature(enable = "avx2")]
+    #[inline]
+    fn hits_avx2(&self, i: u32, j: u32) -> u32 {
+        use std::arch::x86_64::*;
+        let (vi, vj) = (_mm256_set1_epi16(i as i16), _mm256_set1_epi16(j as i16));
+        let [a, b] = self.lanes;
+        let m = _mm256_or_si256(
+            _mm256_or_si256(_mm256_cmpeq_epi16(a, vi), _mm256_cmpeq_epi16(a, vj)),
+            _mm256_or_si256(_mm256_cmpeq_epi16(b, vi), _mm256_cmpeq_epi16(b, vj)),
+        );
+        // 16 lanes of 0 / -1 to bytes (saturating), one bit per lane
+        let p = _mm_packs_epi16(_mm256_castsi256_si128(m), _mm256_extracti128_si256::<1>(m));
+        _mm_movemask_epi8(p) as u32
     }
 }
 
@@ -929,14 +1242,12 @@ mod tests {
                         .iter_mut()
                         .map(|[a, b, c]| Columns { v: [a, b, c] })
                         .collect();
-                    let f = if batched {
-                        collide_cell::<3, Columns<3>>
+                    let (gm, gm0, out, out0) = (&mut gm, &mut gm0, &mut out, &mut out0);
+                    if batched {
+                        collide_cell(&p, sp, &mut gc, &mut ic, gm, gm0, out, out0, &mut r);
                     } else {
-                        sequential_reference::<Columns<3>>
-                    };
-                    f(
-                        &p, sp, &mut gc, &mut ic, &mut gm, &mut gm0, &mut out, &mut out0, &mut r,
-                    );
+                        sequential_reference(&p, sp, &mut gc, &mut ic, gm, gm0, out, out0, &mut r);
+                    }
                 }
                 let counts = |o: &CellOut| {
                     (
