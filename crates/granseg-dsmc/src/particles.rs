@@ -272,7 +272,14 @@ fn flight_words(
     bounds: [Real; 4],
     words: &mut [[u64; 4]],
 ) -> bool {
-    #[cfg(target_arch = "x86_64")]
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+    // SAFETY: the build enables AVX2 (`cfg(target_feature = "avx2")`, e.g.
+    // `-C target-cpu=x86-64-v3` of `.cargo/config.toml`), the only feature
+    // `flight_words_avx2` needs.
+    unsafe {
+        flight_words_avx2(ys, vy, dtr, hh, bounds, words)
+    }
+    #[cfg(all(target_arch = "x86_64", not(target_feature = "avx2")))]
     // SAFETY: `flight_words_sse2` needs only SSE2, part of the x86_64 baseline.
     unsafe {
         flight_words_sse2(ys, vy, dtr, hh, bounds, words)
@@ -333,6 +340,7 @@ fn flight_words_scalar(
 /// test and the four bound comparisons, their sign masks (`movmskps`)
 /// shifted into the words; the last `n % 4` slots as in the scalar version.
 #[cfg(target_arch = "x86_64")]
+#[cfg_attr(target_feature = "avx2", allow(dead_code))]
 #[target_feature(enable = "sse2")]
 fn flight_words_sse2(
     ys: &mut [Real],
@@ -387,6 +395,93 @@ fn flight_words_sse2(
     wall != 0
 }
 
+/// [`flight_words`] with AVX2: per group of 8 slots one multiply and add
+/// (`vmulps`, `vaddps`: the scalar single-precision operations in the same
+/// order, no FMA), the wall test and the blend, the four bound comparisons,
+/// and the rank classes of [`rank_words`] formed in the lanes: down
+/// `(y >= lo2) & !(y >= lo)`, up `(y >= hi) & !(y >= hi2)`, further
+/// `!(y >= lo2) | (y >= hi2)` (the negation as the unordered "not greater or
+/// equal" comparison, so NaN is further, as `!a` of the scalar words). Three
+/// sign masks (`vmovmskps`, 8 bits each) and the wall test's are shifted into
+/// the words; the wall word is inverted once per word. The last `n % 8`
+/// slots as in the scalar version.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx2"))]
+#[target_feature(enable = "avx2")]
+fn flight_words_avx2(
+    ys: &mut [Real],
+    vy: &[Real],
+    dtr: Real,
+    hh: Real,
+    bounds: [Real; 4],
+    words: &mut [[u64; 4]],
+) -> bool {
+    use std::arch::x86_64::*;
+    let n = ys.len();
+    let vy = &vy[..n];
+    let (dt8, hh8, nhh8, nz8) = (
+        _mm256_set1_ps(dtr),
+        _mm256_set1_ps(hh),
+        _mm256_set1_ps(-hh),
+        _mm256_set1_ps(-0.0),
+    );
+    let [lo, hi, lo2, hi2] = bounds.map(|b| _mm256_set1_ps(b));
+    let mut wall = 0;
+    for (w, (y64, v64)) in ys.chunks_mut(64).zip(vy.chunks(64)).enumerate() {
+        let len = y64.len();
+        let (mut d, mut u, mut f, mut ins) = (0u64, 0u64, 0u64, 0u64);
+        let full = len - len % 8;
+        for (g, (y8, v8)) in y64[..full]
+            .chunks_exact_mut(8)
+            .zip(v64[..full].chunks_exact(8))
+            .enumerate()
+        {
+            // SAFETY: `y8` and `v8` hold 8 `f32` each (32 bytes); unaligned
+            // loads and store.
+            let (y0, v) = unsafe { (_mm256_loadu_ps(y8.as_ptr()), _mm256_loadu_ps(v8.as_ptr())) };
+            let dy = _mm256_mul_ps(v, dt8);
+            let yn = _mm256_add_ps(y0, dy);
+            let inside = _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_LE_OQ>(yn, hh8),
+                _mm256_cmp_ps::<_CMP_GE_OQ>(yn, nhh8),
+            );
+            // `inside ? yn : y0` as `y0 + (inside ? dy : -0)` (`x + -0 = x`
+            // for every `x`, and `y0 + dy` is `yn`): the same bits, but not
+            // the select of a loaded value that LLVM turns into a masked
+            // store (`vmaskmovps`, microcoded on Zen 1: 60% of the kernel)
+            let yr = _mm256_add_ps(y0, _mm256_blendv_ps(nz8, dy, inside));
+            // SAFETY: as above.
+            unsafe { _mm256_storeu_ps(y8.as_mut_ptr(), yr) };
+            let a = _mm256_cmp_ps::<_CMP_GE_OQ>(yr, lo2);
+            let b = _mm256_cmp_ps::<_CMP_GE_OQ>(yr, lo);
+            let h = _mm256_cmp_ps::<_CMP_GE_OQ>(yr, hi);
+            let e = _mm256_cmp_ps::<_CMP_GE_OQ>(yr, hi2);
+            let na = _mm256_cmp_ps::<_CMP_NGE_UQ>(yr, lo2);
+            let sh = 8 * g;
+            let bits = |x: __m256| (_mm256_movemask_ps(x) as u32 as u64) << sh;
+            d |= bits(_mm256_andnot_ps(b, a));
+            u |= bits(_mm256_andnot_ps(e, h));
+            f |= bits(_mm256_or_ps(na, e));
+            ins |= bits(inside);
+        }
+        let mut m = [0u64; 5];
+        for (k, (y, &v)) in y64[full..].iter_mut().zip(&v64[full..]).enumerate() {
+            let b = flight_slot(y, v, dtr, hh, bounds);
+            for (mi, bi) in m.iter_mut().zip(b) {
+                *mi |= bi << (full + k);
+            }
+        }
+        let valid = if len == 64 { !0 } else { (1u64 << len) - 1 };
+        // the slots of the groups of 8, and those of the last `len % 8`
+        let head = if full == 64 { !0 } else { (1u64 << full) - 1 };
+        let tail = valid & !head;
+        let [td, tu, tf] = rank_words(m[0], m[1], m[2], m[3], tail);
+        let wl = (!ins & head) | m[4];
+        words[w] = [d | td, u | tu, f | tf, wl];
+        wall |= wl;
+    }
+    wall != 0
+}
+
 /// Entries written per round by [`push_bits`].
 const BIT_ROUND: usize = 16;
 
@@ -420,6 +515,7 @@ fn push_bits(list: &mut [u32], at: usize, s: u32, mut m: u64) -> usize {
 #[derive(Debug, Clone, Default)]
 pub(crate) struct FlightScratch {
     words: Vec<[u64; 4]>,
+    words_prev: Vec<[u64; 4]>,
     dn: Vec<u32>,
     up: Vec<u32>,
     far: Vec<u32>,
@@ -438,7 +534,7 @@ fn grow<T: Copy + Default>(v: &mut Vec<T>, n: usize) {
 
 impl FlightScratch {
     fn bytes(&self) -> usize {
-        32 * self.words.capacity()
+        32 * (self.words.capacity() + self.words_prev.capacity())
             + 4 * [
                 &self.dn,
                 &self.up,
@@ -926,23 +1022,40 @@ impl<const D: usize> BlockView<'_, D> {
         let (count, holes, hole_rng) = (&mut *self.count, &self.holes[..], &mut *self.hole_rng);
         let mut cur: Vec<u32> = hole_rng.iter().map(|r| r[0]).collect();
         for src in self.prev {
+            // the lists come in runs of one destination cell (each source
+            // cell emits its down-, up- and further-leavers in turn): the
+            // cell's next hole, its hole end, its count and its first slot
+            // are kept in registers over a run, written back at its end
+            // (no store-to-load chain through `cur` and `count` per arrival)
+            let mut run = usize::MAX;
+            let (mut h, mut h1, mut n, mut s0) = (0u32, 0u32, 0u32, 0usize);
             for e in &src[b] {
                 let c = e.cell as usize;
-                let lc = c - c0;
-                let s = if cur[lc] < hole_rng[lc][1] {
-                    let s = holes[cur[lc] as usize];
-                    cur[lc] += 1;
-                    s
+                if c != run {
+                    if run != usize::MAX {
+                        cur[run - c0] = h;
+                        count[run - c0] = n;
+                    }
+                    run = c;
+                    let lc = c - c0;
+                    (h, h1, n, s0) = (cur[lc], hole_rng[lc][1], count[lc], base[c] - slot0);
+                }
+                let s = if h < h1 {
+                    h += 1;
+                    holes[h as usize - 1]
                 } else {
-                    let s = count[lc];
-                    count[lc] += 1;
-                    s
+                    n += 1;
+                    n - 1
                 };
-                let i = base[c] - slot0 + s as usize;
+                let i = s0 + s as usize;
                 y[i] = e.y;
                 for (col, x) in v.iter_mut().zip(e.v) {
                     col[i] = x;
                 }
+            }
+            if run != usize::MAX {
+                cur[run - c0] = h;
+                count[run - c0] = n;
             }
         }
         for lc in 0..hole_rng.len() {
@@ -1032,6 +1145,8 @@ impl<const D: usize> BlockView<'_, D> {
         let mut k = std::mem::take(self.scratch);
         // counts of the previous cell: down-leavers not paired, up-leavers, further
         let (mut dp0, mut ndp, mut nup, mut nfp) = (0usize, 0usize, 0usize, 0usize);
+        // and its number of mask words
+        let mut nwp = 0usize;
         // pass 1 in stored precision: the walls rounded inwards, so that a
         // position accepted here is between the walls
         let hh = {
@@ -1134,12 +1249,14 @@ impl<const D: usize> BlockView<'_, D> {
                     &k.dn_prev[dp0..ndp],
                     &k.up_prev[m..nup],
                     &k.far_prev[..nfp],
+                    &k.words_prev[..nwp],
                 );
             }
             std::mem::swap(&mut k.dn, &mut k.dn_prev);
             std::mem::swap(&mut k.up, &mut k.up_prev);
             std::mem::swap(&mut k.far, &mut k.far_prev);
-            (dp0, ndp, nup, nfp) = (d0, nd, nu, nf);
+            std::mem::swap(&mut k.words, &mut k.words_prev);
+            (dp0, ndp, nup, nfp, nwp) = (d0, nd, nu, nf, nw);
         }
         if self.c1 > self.c0 {
             self.vacate(
@@ -1148,6 +1265,7 @@ impl<const D: usize> BlockView<'_, D> {
                 &k.dn_prev[dp0..ndp],
                 &k.up_prev[..nup],
                 &k.far_prev[..nfp],
+                &k.words_prev[..nwp],
             );
         }
         *self.scratch = k;
@@ -1157,26 +1275,52 @@ impl<const D: usize> BlockView<'_, D> {
     /// The leavers of cell `c` that stay where they are after the exchanges
     /// of [`Self::flight`] (down-leavers `dn`, up-leavers `up`, those going
     /// further `far`, each ascending): their slots become the cell's holes
-    /// (merged, ascending) and they are copied (down, up, then further) to
-    /// the lists of their destination blocks. Nothing here depends on the
-    /// sizes of the cell regions, so a re-layout (or a restored checkpoint)
-    /// never changes the order of the particles.
-    fn vacate(&mut self, grid: &Grid, c: usize, dn: &[u32], up: &[u32], far: &[u32]) {
+    /// (ascending) and they are copied (down, up, then further) to the lists
+    /// of their destination blocks. The exchanges pair the lowest slots, so
+    /// `dn` and `up` are the tails of the cell's down- and up-lists: every
+    /// down-leaver from slot `dn[0]` on, every up-leaver from `up[0]` on. The
+    /// holes are therefore the set bits of `DOWN & [s >= dn[0]] | UP & [s >=
+    /// up[0]] | FAR` of the cell's mask `words`, listed by [`push_bits`]
+    /// from the first word holding one (the sorted union of the three lists
+    /// without a merge, whose compare-and-advance chain cost ~8 cycles per
+    /// hole). Nothing here depends on the sizes of the cell regions, so a
+    /// re-layout (or a restored checkpoint) never changes the order of the
+    /// particles.
+    #[allow(clippy::too_many_arguments)]
+    fn vacate(
+        &mut self,
+        grid: &Grid,
+        c: usize,
+        dn: &[u32],
+        up: &[u32],
+        far: &[u32],
+        words: &[[u64; 4]],
+    ) {
         let h0 = self.holes.len();
         let total = dn.len() + up.len() + far.len();
-        // branch-free merge of the three ascending lists (slots are distinct)
-        self.holes.resize(h0 + total, 0);
-        let hs = &mut self.holes[h0..];
-        let (mut i, mut j, mut l) = (0usize, 0usize, 0usize);
-        for h in hs.iter_mut() {
-            let a = dn.get(i).copied().unwrap_or(u32::MAX);
-            let b = up.get(j).copied().unwrap_or(u32::MAX);
-            let f = far.get(l).copied().unwrap_or(u32::MAX);
-            let m = a.min(b).min(f);
-            *h = m;
-            i += (m == a) as usize;
-            j += (m == b) as usize;
-            l += (m == f) as usize;
+        if total > 0 {
+            let first = |l: &[u32]| l.first().copied().unwrap_or(u32::MAX);
+            let (td, tu, tf) = (first(dn), first(up), first(far));
+            // the bits of word `w` (slots `s..s + 64`) at or above slot `t`
+            let from = |t: u32, s: u32| {
+                if t <= s {
+                    !0u64
+                } else if t - s >= 64 {
+                    0
+                } else {
+                    !0u64 << (t - s)
+                }
+            };
+            self.holes.resize(h0 + total + BIT_ROUND, 0);
+            let mut nh = h0;
+            let w0 = (td.min(tu).min(tf) / 64) as usize;
+            for (w, m) in words.iter().enumerate().skip(w0) {
+                let s = 64 * w as u32;
+                let x = (m[DOWN] & from(td, s)) | (m[UP] & from(tu, s)) | m[FAR];
+                nh = push_bits(self.holes, nh, s, x);
+            }
+            debug_assert_eq!(nh, h0 + total);
+            self.holes.truncate(h0 + total);
         }
         self.hole_rng[c - self.c0] = [h0 as u32, (h0 + total) as u32];
         if !dn.is_empty() {
@@ -1197,16 +1341,16 @@ impl<const D: usize> BlockView<'_, D> {
     /// list of the block of their destination cell `cn`.
     fn emit(&mut self, grid: &Grid, c: usize, slots: &[u32], cn: usize) {
         let s0 = self.base[c] - self.slot0;
-        let list = &mut self.out[grid.block_of_cell[cn] as usize];
-        list.reserve(slots.len());
-        for &s in slots {
+        let (y, v) = (&*self.y, &self.v);
+        // an exact-size iterator: one capacity check for the whole run
+        self.out[grid.block_of_cell[cn] as usize].extend(slots.iter().map(|&s| {
             let i = s0 + s as usize;
-            list.push(Leaver {
-                y: self.y[i],
-                v: std::array::from_fn(|k| self.v[k][i]),
+            Leaver {
+                y: y[i],
+                v: std::array::from_fn(|k| v[k][i]),
                 cell: cn as u32,
-            });
-        }
+            }
+        }));
         self.arrivals[cn] += slots.len() as u32;
     }
 }
@@ -1217,8 +1361,9 @@ mod tests {
 
     /// The leaver masks of pass 1 name the cell of each new stored position
     /// relative to `c` as `cell_of` does (NaN: further), the wall bits mark
-    /// the flights that leave `-hh..=hh`, and the SSE2 and scalar versions
-    /// agree bit for bit (positions and masks), for every length mod 64.
+    /// the flights that leave `-hh..=hh`, and the selected (AVX2 or SSE2),
+    /// SSE2 and scalar versions agree bit for bit (positions and masks), for
+    /// every length mod 64.
     #[test]
     fn leaver_masks_agree_with_cell_of() {
         let (cells, h) = (60usize, 17.3f64);
@@ -1261,6 +1406,15 @@ mod tests {
             assert_eq!(wa, wb, "cell {c}");
             let bits = |y: &[Real]| y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&ya), bits(&yb));
+            #[cfg(target_arch = "x86_64")]
+            {
+                // the SSE2 kernel too when the build selects the AVX2 one
+                let (mut yc, mut wc) = (y0.clone(), vec![[0u64; 4]; nw]);
+                // SAFETY: SSE2 is part of the x86_64 baseline.
+                let fc = unsafe { flight_words_sse2(&mut yc, &vy, dtr, hh, b, &mut wc) };
+                assert_eq!((fc, &wc), (fb, &wb), "cell {c}");
+                assert_eq!(bits(&yc), bits(&yb));
+            }
             for s in 0..n {
                 let get = |m: usize| (wa[s / 64][m] >> (s % 64)) & 1;
                 let yn = y0[s] + vy[s] * dtr;
