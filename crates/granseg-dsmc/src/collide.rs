@@ -219,6 +219,28 @@ pub(crate) fn collide_pair_h<const D: usize>(
     (1.0 - alpha * alpha) * 0.5 * mi * mj * inv_m * h2
 }
 
+/// [`collide_pair_h`] for equal masses (`m_i = m_j = 1`, both updated) with
+/// its coefficients computed once per cell: `kick = (1+alpha)/2`,
+/// `loss = (1-alpha^2)/4`; `v_i -= kick h`, `v_j += kick h`, returns
+/// `loss |h|^2`. The same operations as `collide_pair_h` with the factors
+/// `1` dropped (exact), so the same bits.
+#[inline(always)]
+fn collide_equal_h<const D: usize>(
+    vi: &mut [f64; D],
+    vj: &mut [f64; D],
+    kick: f64,
+    loss: f64,
+    h: &[f64; D],
+) -> f64 {
+    let mut h2 = 0.0;
+    for k in 0..D {
+        vi[k] -= kick * h[k];
+        vj[k] += kick * h[k];
+        h2 += h[k] * h[k];
+    }
+    loss * h2
+}
+
 /// Mechanical parameters of an impurity species as the kernel needs them.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct SpeciesKernel {
@@ -432,7 +454,7 @@ fn pair(r: u64, n: usize) -> (usize, usize) {
 fn pair_and_unit(r: u64, n: usize) -> (usize, usize, f64) {
     let a = r as u128 * n as u128;
     let i = (a >> 64) as usize;
-    let b = (a as u64) as u128 * (n as u128 - 1);
+    let b = (a as u64) as u128 * (n - 1) as u128;
     let mut j = (b >> 64) as usize;
     if j >= i {
         j += 1;
@@ -516,6 +538,8 @@ pub(crate) fn collide_cell<const D: usize>(
         g_max: *gmax,
         g_max_new: *gmax,
         alpha: p.alpha,
+        kick: (1.0 + p.alpha) * 0.5,
+        loss: (1.0 - p.alpha * p.alpha) * 0.5 * 0.5,
         species,
         gmax0,
         // largest violating |g| per species (majorants are raised after the step)
@@ -585,6 +609,9 @@ struct Stage<'a> {
     g_max: f64,
     g_max_new: f64,
     alpha: f64,
+    /// Gas-gas coefficients of [`collide_equal_h`].
+    kick: f64,
+    loss: f64,
     species: &'a [SpeciesKernel],
     gmax0: &'a [f64],
     vmax0: Vec<f64>,
@@ -665,7 +692,7 @@ impl Stage<'_> {
     ) {
         self.out.dissipated += if D == 3 {
             let h = impulse_with_norm(g, gn, &self.dirs.take(&mut self.rng));
-            collide_pair_h(vi, vj, 1.0, 1.0, self.alpha, &h, true)
+            collide_equal_h(vi, vj, self.kick, self.loss, &h)
         } else {
             let s = contact_direction(g, g2, &mut self.rng);
             collide_pair(vi, vj, 1.0, 1.0, self.alpha, &s)
@@ -755,24 +782,38 @@ fn batches_3d<const D: usize>(v: [&mut [f32]; 3], imp: &mut [Columns<'_, D>], st
     while left > 0 {
         let kb = left.min(BATCH as u64) as usize;
         left -= kb as u64;
-        // (1) the random words
+        // (1) the random words (without impurities in a loop of its own,
+        // the generator in registers; `kind` stays GAS)
         let mut imp_mask = 0u32;
-        for q in 0..kb {
-            let k = st.kinds.draw(&mut st.rng);
-            kind[q] = k;
-            if k == GAS {
-                st.out.candidates += 1;
-                let (i, j, u) = pair_and_unit(st.rng.next_u64(), n);
+        if st.kinds.rates.is_empty() {
+            st.out.candidates += kb as u64;
+            let mut rng = st.rng.clone();
+            for q in 0..kb {
+                let (i, j, u) = pair_and_unit(rng.next_u64(), n);
                 gi[q] = i as u32;
                 gj[q] = j as u32;
                 let lim = u * st.g_max;
                 lim2[q] = lim * lim;
-            } else {
-                let (i, j, l2) = st.impurity_words(k, imp[k].count(), n);
-                (ii[q], ij[q], lim2[q]) = (i, j, l2);
-                gi[q] = 0;
-                gj[q] = 0;
-                imp_mask |= 1 << q;
+            }
+            st.rng = rng;
+        } else {
+            for q in 0..kb {
+                let k = st.kinds.draw(&mut st.rng);
+                kind[q] = k;
+                if k == GAS {
+                    st.out.candidates += 1;
+                    let (i, j, u) = pair_and_unit(st.rng.next_u64(), n);
+                    gi[q] = i as u32;
+                    gj[q] = j as u32;
+                    let lim = u * st.g_max;
+                    lim2[q] = lim * lim;
+                } else {
+                    let (i, j, l2) = st.impurity_words(k, imp[k].count(), n);
+                    (ii[q], ij[q], lim2[q]) = (i, j, l2);
+                    gi[q] = 0;
+                    gj[q] = 0;
+                    imp_mask |= 1 << q;
+                }
             }
         }
         // (2) the gas-gas tests on the velocities at the start of the batch,
