@@ -618,7 +618,19 @@ impl PartnerBins {
         self.inv_keep.resize(cells * nb, 0.0);
         self.inv_alias.resize(cells * nb, 0.0);
         self.total.resize(cells, 0.0);
-        let wrap = |c: i64| -> Option<usize> {
+        // counts and contact values padded by `pad` cells each side (wrapped
+        // if periodic, else 0: a cell beyond a wall has no partners, and 0 is
+        // below every contact value), so the maxima below read without
+        // branches (the same maxima as over the cells inside, bit-identical)
+        let pad = self
+            .k
+            .iter()
+            .map(|k| k.unsigned_abs() as usize)
+            .max()
+            .unwrap_or(0)
+            + 4;
+        let padded = |x: usize| -> Option<usize> {
+            let c = x as i64 - pad as i64;
             if periodic {
                 Some(c.rem_euclid(cells as i64) as usize)
             } else if c < 0 || c >= cells as i64 {
@@ -627,26 +639,28 @@ impl PartnerBins {
                 Some(c as usize)
             }
         };
+        let pn: Vec<usize> = (0..cells + 2 * pad)
+            .map(|x| padded(x).map_or(0, |c| counts[c]))
+            .collect();
+        let pchi: Vec<f64> = (0..cells + 2 * pad)
+            .map(|x| padded(x).map_or(0.0, |c| chi[c]))
+            .collect();
         let mut w = vec![0.0; nb];
         let mut small: Vec<usize> = Vec::with_capacity(nb);
         let mut large: Vec<usize> = Vec::with_capacity(nb);
         for c in 0..cells {
-            let ci = c as i64;
+            let ci = (c + pad) as i64;
             let mut tot = 0.0;
             for b in 0..nb {
                 let k = self.k[b];
-                let mut nmax = 0usize;
-                for cc in [ci - k - 1, ci - k] {
-                    if let Some(cc) = wrap(cc) {
-                        nmax = nmax.max(counts[cc]);
-                    }
-                }
+                let p0 = (ci - k - 1) as usize;
+                let nmax = pn[p0].max(pn[p0 + 1]);
                 let mut chimax = 0.0f64;
                 if nmax > 0 {
-                    for cc in (-(k + 1)).div_euclid(2) - 1..=(2 - k).div_euclid(2) + 1 {
-                        if let Some(cc) = wrap(ci + cc) {
-                            chimax = chimax.max(chi[cc]);
-                        }
+                    let lo = (ci + (-(k + 1)).div_euclid(2) - 1) as usize;
+                    let hi = (ci + (2 - k).div_euclid(2) + 1) as usize;
+                    for &x in &pchi[lo..=hi] {
+                        chimax = chimax.max(x);
                     }
                 }
                 let m = nmax as f64 * chimax * self.mbound[b];
@@ -1879,13 +1893,20 @@ impl<const D: usize> EnskogSlab<D> {
         let sweep = |ci: usize| if upwards { ci } else { cells - 1 - ci };
         let mut touched_sum = 0.0;
         let mut batch = [Candidate::default(); BATCH];
+        // (Only the velocities: the positions of a partner are never read,
+        // those of the cell's own particles are read one cell ahead,
+        // `dsmc_enskog.md` 13.3.)
         for ci in 0..ahead {
-            touched_sum += touch_cell(gy, &gv, gbase, gcount, sweep(ci));
+            touched_sum += touch_cell(&gv, gbase, gcount, sweep(ci));
         }
+        touched_sum += touch_positions(gy, gbase, gcount, sweep(0));
         for ci in 0..cells {
             let c = sweep(ci);
             if ci + ahead < cells {
-                touched_sum += touch_cell(gy, &gv, gbase, gcount, sweep(ci + ahead));
+                touched_sum += touch_cell(&gv, gbase, gcount, sweep(ci + ahead));
+            }
+            if ci + 1 < cells {
+                touched_sum += touch_positions(gy, gbase, gcount, sweep(ci + 1));
             }
             let rng = &mut rngs[c];
             let (g0, g1) = (gbase[c], gbase[c] + gcount[c] as usize);
@@ -2491,31 +2512,29 @@ fn species_mass(sp: &[SpeciesKernel], k: usize) -> f64 {
     sp[k].mass
 }
 
-/// Read the positions and velocities of the gas in cell `c` sequentially, one
-/// value per cache line (brings them into the cache ahead of the random
-/// partner accesses); the
-/// returned sum only keeps the reads from being optimised away.
+/// Read the velocities of the gas in cell `c` sequentially, one value per
+/// cache line (brings them into the cache ahead of the random partner
+/// accesses); the returned sum only keeps the reads from being optimised away.
 #[inline]
-fn touch_cell<const D: usize>(
-    y: &[Real],
-    v: &Columns<'_, D>,
-    base: &[usize],
-    count: &[u32],
-    c: usize,
-) -> f64 {
+fn touch_cell<const D: usize>(v: &Columns<'_, D>, base: &[usize], count: &[u32], c: usize) -> f64 {
     let (a, b) = (base[c], base[c] + count[c] as usize);
     // one value per cache line (the hardware prefetcher streams the rest)
     let line = 64 / size_of::<Real>();
     let mut t = 0.0f32;
-    for x in y[a..b].iter().step_by(line) {
-        t += x;
-    }
     for col in &v.v {
         for x in col[a..b].iter().step_by(line) {
             t += x;
         }
     }
     t as f64
+}
+
+/// [`touch_cell`] for the positions of the gas in cell `c`.
+#[inline]
+fn touch_positions(y: &[Real], base: &[usize], count: &[u32], c: usize) -> f64 {
+    let (a, b) = (base[c], base[c] + count[c] as usize);
+    let line = 64 / size_of::<Real>();
+    y[a..b].iter().step_by(line).sum::<f32>() as f64
 }
 
 /// Add the moments of every cell (gas and impurities) to the sampler.
