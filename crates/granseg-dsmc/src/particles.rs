@@ -482,6 +482,35 @@ fn flight_words_avx2(
     wall != 0
 }
 
+/// Swap the particles at slots `sp + a[k]` and `s0 + b[k]` of the position
+/// column `ys` and of the velocity columns `vs` (the exchange of
+/// [`BlockView::flight`]). The loop is bound by its loads and stores (two
+/// index loads, 4 + 4 column loads and stores per pair, at most two memory
+/// operations per cycle on Zen 1), so the columns are cut to one common
+/// length (the block's columns are equally long) and held in registers: one
+/// bounds check per index covers all columns, and no pointer or length is
+/// reloaded after a store (inlined into the flight, 5 of them spilled to the
+/// stack and reloaded per pair; through `self`, 8).
+#[inline(never)]
+fn exchange<const D: usize>(
+    ys: &mut [Real],
+    vs: &mut [&mut [Real]; D],
+    sp: usize,
+    s0: usize,
+    a: &[u32],
+    b: &[u32],
+) {
+    let len = ys.len();
+    let mut cols: [&mut [Real]; D] = vs.each_mut().map(|c| &mut c[..len]);
+    for (&a, &b) in a.iter().zip(b) {
+        let (i, j) = (sp + a as usize, s0 + b as usize);
+        ys.swap(i, j);
+        for col in cols.iter_mut() {
+            col.swap(i, j);
+        }
+    }
+}
+
 /// Entries written per round by [`push_bits`].
 const BIT_ROUND: usize = 16;
 
@@ -1018,7 +1047,12 @@ impl<const D: usize> BlockView<'_, D> {
     pub fn fill(&mut self) {
         self.touch();
         let (c0, slot0, b) = (self.c0, self.slot0, self.b);
-        let (y, v, base) = (&mut *self.y, &mut self.v, self.base);
+        // the columns as local slices of one length (pointers in registers,
+        // one bounds check per slot: through `self`, every store to a column
+        // would make the compiler reload them)
+        let (y, base) = (&mut *self.y, self.base);
+        let len = y.len();
+        let mut v: [&mut [Real]; D] = self.v.each_mut().map(|c| &mut c[..len]);
         let (count, holes, hole_rng) = (&mut *self.count, &self.holes[..], &mut *self.hole_rng);
         let mut cur: Vec<u32> = hole_rng.iter().map(|r| r[0]).collect();
         for src in self.prev {
@@ -1235,13 +1269,7 @@ impl<const D: usize> BlockView<'_, D> {
             if c > self.c0 {
                 let sp = self.base[c - 1] - self.slot0;
                 let m = nup.min(nd);
-                for (&a, &b) in k.up_prev[..m].iter().zip(&k.dn[..m]) {
-                    let (i, j) = (sp + a as usize, s0 + b as usize);
-                    self.y.swap(i, j);
-                    for col in self.v.iter_mut() {
-                        col.swap(i, j);
-                    }
-                }
+                exchange(self.y, &mut self.v, sp, s0, &k.up_prev[..m], &k.dn[..m]);
                 d0 = m;
                 self.vacate(
                     grid,
@@ -1341,7 +1369,10 @@ impl<const D: usize> BlockView<'_, D> {
     /// list of the block of their destination cell `cn`.
     fn emit(&mut self, grid: &Grid, c: usize, slots: &[u32], cn: usize) {
         let s0 = self.base[c] - self.slot0;
-        let (y, v) = (&*self.y, &self.v);
+        // the columns as local slices (not reloaded through `self` after each
+        // store to the list)
+        let y = &*self.y;
+        let v: [&[Real]; D] = self.v.each_ref().map(|c| &c[..y.len()]);
         // an exact-size iterator: one capacity check for the whole run
         self.out[grid.block_of_cell[cn] as usize].extend(slots.iter().map(|&s| {
             let i = s0 + s as usize;
