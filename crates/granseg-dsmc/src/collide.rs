@@ -372,11 +372,23 @@ impl Directions {
         }
     }
 
-    /// The next direction. The words of a refill are drawn here, inlined
-    /// into the caller, so that a caller's local generator stays in
-    /// registers ([`Directions::refill`] does not see it).
+    /// The next direction (a refill, about every 12 directions, out of line:
+    /// the caller's generator is in memory there, `Stage` of
+    /// [`collide_cell`]).
     #[inline(always)]
     fn take(&mut self, rng: &mut Rng) -> [f64; 3] {
+        if self.next == self.len {
+            self.refill_from(rng);
+        }
+        let n = self.n[self.next];
+        self.next += 1;
+        n
+    }
+
+    /// [`Directions::refill`] from [`DIRECTIONS`] words of `rng` until at
+    /// least one direction is kept.
+    #[inline(never)]
+    fn refill_from(&mut self, rng: &mut Rng) {
         while self.next == self.len {
             let mut r = [0u64; DIRECTIONS];
             for w in r.iter_mut() {
@@ -384,17 +396,14 @@ impl Directions {
             }
             self.refill(&r);
         }
-        let n = self.n[self.next];
-        self.next += 1;
-        n
     }
 
     /// [`DIRECTIONS`] tries from the words `r` (drawn first), the points in
     /// lanes (`u 2^-31 - 1` for the 32-bit word `u` is computed as the
     /// signed word `u - 2^31` times `2^-31`, the same value, which converts
     /// in SIMD), then the kept ones in order (none if no point falls inside
-    /// the unit disk: [`Directions::take`] draws again).
-    #[inline(never)]
+    /// the unit disk: [`Directions::refill_from`] draws again).
+    #[inline(always)]
     fn refill(&mut self, r: &[u64; DIRECTIONS]) {
         self.len = 0;
         self.next = 0;
