@@ -1118,20 +1118,26 @@ impl<const D: usize> BlockView<'_, D> {
         hole_rng.fill([0, 0]);
     }
 
-    /// Read one value per cache line of the used slots, in address order: the
-    /// hardware prefetcher then streams the block into the cache at full
-    /// bandwidth before the scattered accesses of the arrivals and collisions.
+    /// Read one value per cache line of the used slots, in address order
+    /// within each column and the columns side by side (one line of each in
+    /// turn, so that all `D + 1` streams are in flight together: +4% on the
+    /// step against one column after the other), combined by `xor` (no
+    /// floating-point latency chain): the hardware prefetcher then streams
+    /// the block into the cache before the scattered accesses of the arrivals
+    /// and collisions (`docs/derivations/dsmc_performance.md`, section 16).
     fn touch(&self) {
-        let mut acc = 0.0;
+        let len = self.y.len();
+        let cols: [&[Real]; D] = std::array::from_fn(|k| &self.v[k][..len]);
+        let mut acc = [0u32; 2];
         for c in self.c0..self.c1 {
             let s0 = self.base[c] - self.slot0;
             let n = self.count[c - self.c0] as usize;
-            for x in self.y[s0..s0 + n].iter().step_by(64 / size_of::<Real>()) {
-                acc += *x as f64;
-            }
-            for col in &self.v {
-                for x in col[s0..s0 + n].iter().step_by(64 / size_of::<Real>()) {
-                    acc += *x as f64;
+            // the columns side by side (one line of each per step): D + 1
+            // streams in flight at once instead of one after the other
+            for i in (s0..s0 + n).step_by(64 / size_of::<Real>()) {
+                acc[0] ^= self.y[i].to_bits();
+                for col in &cols {
+                    acc[1] ^= col[i].to_bits();
                 }
             }
         }
