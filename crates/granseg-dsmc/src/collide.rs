@@ -349,15 +349,16 @@ pub(crate) fn kick_test_set<const D: usize, S: Velocities<D> + ?Sized>(
 /// [`collide_cell`], drawn ahead of the collisions that use them (Marsaglia
 /// 1972 as in [`contact_impulse_3d`], 32 bits per coordinate): a refill makes
 /// [`DIRECTIONS`] tries without a branch on the rejection (a point outside the
-/// unit disk is written and not counted), so the direction of an accepted
+/// unit disk is written and not marked as kept), so the direction of an accepted
 /// collision costs no square root and no unpredictable branch on its path.
 /// The directions are independent of everything else and each is used once,
 /// in order, so the collisions have the same law as with a direction drawn at
 /// each collision; unused ones are dropped at the end of the cell.
 struct Directions {
-    n: [[f64; 3]; DIRECTIONS],
-    len: usize,
-    next: usize,
+    /// The tries of the last refill by component, `n[k][t]`.
+    n: [[f64; DIRECTIONS]; 3],
+    /// The kept tries not yet used (bit `t`: try `t`).
+    keep: u32,
 }
 
 /// Tries per refill of [`Directions`] (about `pi/4` of them are kept).
@@ -366,30 +367,29 @@ const DIRECTIONS: usize = 16;
 impl Directions {
     fn new() -> Self {
         Directions {
-            n: [[0.0; 3]; DIRECTIONS],
-            len: 0,
-            next: 0,
+            n: [[0.0; DIRECTIONS]; 3],
+            keep: 0,
         }
     }
 
-    /// The next direction (a refill, about every 12 directions, out of line:
-    /// the caller's generator is in memory there, `Stage` of
-    /// [`collide_cell`]).
+    /// The next direction: the lowest kept try (a refill, about every 12
+    /// directions, out of line: the caller's generator is in memory there,
+    /// `Stage` of [`collide_cell`]).
     #[inline(always)]
     fn take(&mut self, rng: &mut Rng) -> [f64; 3] {
-        if self.next == self.len {
+        if self.keep == 0 {
             self.refill_from(rng);
         }
-        let n = self.n[self.next];
-        self.next += 1;
-        n
+        let t = self.keep.trailing_zeros() as usize & (DIRECTIONS - 1);
+        self.keep &= self.keep - 1;
+        [self.n[0][t], self.n[1][t], self.n[2][t]]
     }
 
     /// [`Directions::refill`] from [`DIRECTIONS`] words of `rng` until at
-    /// least one direction is kept.
+    /// least one try is kept.
     #[inline(never)]
     fn refill_from(&mut self, rng: &mut Rng) {
-        while self.next == self.len {
+        while self.keep == 0 {
             let mut r = [0u64; DIRECTIONS];
             for w in r.iter_mut() {
                 *w = rng.next_u64();
@@ -398,30 +398,29 @@ impl Directions {
         }
     }
 
-    /// [`DIRECTIONS`] tries from the words `r` (drawn first), the points in
-    /// lanes (`u 2^-31 - 1` for the 32-bit word `u` is computed as the
-    /// signed word `u - 2^31` times `2^-31`, the same value, which converts
-    /// in SIMD), then the kept ones in order (none if no point falls inside
-    /// the unit disk: [`Directions::refill_from`] draws again).
+    /// [`DIRECTIONS`] tries from the words `r` (drawn first), in lanes
+    /// (`u 2^-31 - 1` for the 32-bit word `u` is computed as the signed
+    /// word `u - 2^31` times `2^-31`, the same value, which converts in
+    /// SIMD): every try is written, and the mask `keep` marks those inside
+    /// the unit disk (none: [`Directions::refill_from`] draws again), so
+    /// that there is no compaction loop; [`Directions::take`] uses them in
+    /// order.
     #[inline(always)]
     fn refill(&mut self, r: &[u64; DIRECTIONS]) {
-        self.len = 0;
-        self.next = 0;
         let scale = 1.0 / (1u64 << 31) as f64;
         let coord = |u: u32| (u ^ 0x8000_0000) as i32 as f64 * scale;
-        let (mut a, mut b) = ([0.0; DIRECTIONS], [0.0; DIRECTIONS]);
-        let (mut r2, mut f) = ([0.0; DIRECTIONS], [0.0; DIRECTIONS]);
+        let mut keep = 0u32;
         for t in 0..DIRECTIONS {
-            a[t] = coord((r[t] >> 32) as u32);
-            b[t] = coord(r[t] as u32);
-            r2[t] = a[t] * a[t] + b[t] * b[t];
-            f[t] = 2.0 * (1.0 - r2[t]).max(0.0).sqrt();
+            let a = coord((r[t] >> 32) as u32);
+            let b = coord(r[t] as u32);
+            let r2 = a * a + b * b;
+            let f = 2.0 * (1.0 - r2).max(0.0).sqrt();
+            self.n[0][t] = a * f;
+            self.n[1][t] = b * f;
+            self.n[2][t] = 1.0 - 2.0 * r2;
+            keep |= u32::from(r2 < 1.0) << t;
         }
-        for t in 0..DIRECTIONS {
-            // at most DIRECTIONS - 1 before the last try
-            self.n[self.len] = [a[t] * f[t], b[t] * f[t], 1.0 - 2.0 * r2[t]];
-            self.len += (r2[t] < 1.0) as usize;
-        }
+        self.keep = keep;
     }
 }
 
