@@ -910,22 +910,37 @@ fn batch_test(
     }
     #[cfg(not(target_feature = "avx2"))]
     {
-        let mut pass = 0u32;
-        for q in 0..BATCH {
-            let (i, j) = (gi[q] as usize, gj[q] as usize);
-            let g: [f64; 3] = std::array::from_fn(|c| v[c][i] as f64 - v[c][j] as f64);
-            let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-            for c in 0..3 {
-                lanes.g[c][q] = g[c];
-            }
-            lanes.g2[q] = g2;
-            lanes.gn[q] = g2.sqrt();
-            // the complement of the rejection of (3) (NaN: not rejected)
-            let p = (g2 > gm2) | (lim2[q] < g2) | g2.is_nan();
-            pass |= u32::from(p) << q;
-        }
-        pass
+        batch_test_scalar(v, gi, gj, lim2, gm2, lanes)
     }
+}
+
+/// Scalar body of [`batch_test`] (the build without AVX2, and the reference
+/// of the AVX2 body in the tests).
+#[cfg_attr(target_feature = "avx2", allow(dead_code))]
+#[inline(always)]
+fn batch_test_scalar(
+    v: [&[f32]; 3],
+    gi: &[u32; BATCH],
+    gj: &[u32; BATCH],
+    lim2: &[f64; BATCH],
+    gm2: f64,
+    lanes: &mut Lanes,
+) -> u32 {
+    let mut pass = 0u32;
+    for q in 0..BATCH {
+        let (i, j) = (gi[q] as usize, gj[q] as usize);
+        let g: [f64; 3] = std::array::from_fn(|c| v[c][i] as f64 - v[c][j] as f64);
+        let g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+        for c in 0..3 {
+            lanes.g[c][q] = g[c];
+        }
+        lanes.g2[q] = g2;
+        lanes.gn[q] = g2.sqrt();
+        // the complement of the rejection of (3) (NaN: not rejected)
+        let p = (g2 > gm2) | (lim2[q] < g2) | g2.is_nan();
+        pass |= u32::from(p) << q;
+    }
+    pass
 }
 
 /// AVX2 body of [`batch_test`].
@@ -1045,13 +1060,7 @@ impl Marks {
         }
         #[cfg(not(target_feature = "avx2"))]
         {
-            let [a, b] = &self.lanes;
-            let mut hit = 0u32;
-            for q in 0..BATCH {
-                let h = (a[q] == i) | (a[q] == j) | (b[q] == i) | (b[q] == j);
-                hit |= u32::from(h) << q;
-            }
-            hit
+            hits_scalar(&self.lanes[0], &self.lanes[1], i, j)
         }
     }
 
@@ -1072,10 +1081,74 @@ impl Marks {
     }
 }
 
+/// Scalar [`Marks::hits`]: bit `q` set if `(gi[q], gj[q])` contains `i` or `j`
+/// (the build without AVX2, and the reference of the AVX2 version in the tests).
+#[cfg_attr(target_feature = "avx2", allow(dead_code))]
+#[inline(always)]
+fn hits_scalar(gi: &[u32; BATCH], gj: &[u32; BATCH], i: u32, j: u32) -> u32 {
+    let mut hit = 0u32;
+    for q in 0..BATCH {
+        let h = (gi[q] == i) | (gi[q] == j) | (gj[q] == i) | (gj[q] == j);
+        hit |= u32::from(h) << q;
+    }
+    hit
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use granseg_core::rng::stream;
+
+    /// The kernels selected for the batch (AVX2 in the x86-64-v3 build) give
+    /// the bits of their scalar references: step (2)'s lanes and pass mask
+    /// (including NaN velocities, `g^2` above the majorant and thresholds on
+    /// both sides), and the marking's hit masks (indices up to `2^16 - 1`,
+    /// repeated indices, `i` or `j` absent).
+    #[test]
+    fn batch_kernels_equal_their_scalar_references() {
+        let mut rng = stream(29, 0, 0, 0);
+        let n = 40usize;
+        let mut cols: [Vec<f32>; 3] = std::array::from_fn(|_| {
+            (0..n)
+                .map(|_| (4.0 * unit(rng.next_u64()) - 2.0) as f32)
+                .collect()
+        });
+        cols[1][7] = f32::NAN;
+        let v = [&cols[0][..], &cols[1][..], &cols[2][..]];
+        for round in 0..2000 {
+            let mut gi = [0u32; BATCH];
+            let mut gj = [0u32; BATCH];
+            let mut lim2 = [0.0f64; BATCH];
+            for q in 0..BATCH {
+                gi[q] = (rng.next_u64() % n as u64) as u32;
+                gj[q] = (rng.next_u64() % n as u64) as u32;
+                lim2[q] = 16.0 * unit(rng.next_u64());
+            }
+            let gm2 = if round % 3 == 0 { 2.0 } else { 48.0 };
+            let (mut a, mut b) = (Lanes::default(), Lanes::default());
+            let pa = batch_test(v, &gi, &gj, &lim2, gm2, &mut a);
+            let pb = batch_test_scalar(v, &gi, &gj, &lim2, gm2, &mut b);
+            assert_eq!(pa, pb);
+            let bits = |l: &Lanes| {
+                let mut x: Vec<u64> = l.g.iter().flatten().map(|y| y.to_bits()).collect();
+                x.extend(l.g2.iter().chain(&l.gn).map(|y| y.to_bits()));
+                x
+            };
+            assert_eq!(bits(&a), bits(&b));
+            // marking, with indices spread over the u16 range
+            let wide = |x: u32| (x * 1637) % (ONE_WORD_MAX as u32);
+            let (wi, wj) = (gi.map(wide), gj.map(wide));
+            let m = Marks::new(&wi, &wj);
+            for (i, j) in [
+                (wi[0], wj[5]),
+                (wi[3], 65535),
+                (65534, 65535),
+                (wj[15], wj[15]),
+            ] {
+                assert_eq!(m.hits(i, j), hits_scalar(&wi, &wj, i, j));
+            }
+        }
+    }
 
     /// `pair_and_unit`: distinct indices in range (also at the extreme words
     /// and `n = 2^16`); for `n = 5` the 20 ordered pairs equally likely
