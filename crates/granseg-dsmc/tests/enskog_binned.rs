@@ -19,14 +19,20 @@ use granseg_dsmc::enskog::{self, EnskogOptions, EnskogSlab};
 use granseg_dsmc::sums::extra_field;
 use granseg_theory::gas::contact::{compressibility_factor, contact_value, impurity_contact_value};
 
+/// A block mean and its error.
+type MeanErr = (f64, f64);
+
 fn binned_config(phi: f64, particles: u64, h_sigma: f64, cells: usize) -> DsmcConfig {
     let mut c = dense_config(3, phi, particles, h_sigma, cells);
     c.numerics.enskog_proposal = Some(EnskogProposal::Binned);
     c
 }
 
-/// Homogeneous elastic gas (periodic) with an impurity species (mu = 2,
-/// omega = 2): `(nu/nu_B, p/(nT), nu0/nu0_B)` with block errors.
+/// Homogeneous elastic gas (periodic), with an impurity species (mu = 2,
+/// omega = 2) or, `impurity = false`, the gas alone: `(nu/nu_B, p/(nT))` and
+/// `nu0/nu0_B` with block errors. The gas alone takes other code than the gas
+/// with impurities (in a binned cell without impurities every candidate is a
+/// gas boundary candidate, `BoundaryDraw` in `enskog.rs`: the benchmark's path).
 fn homogeneous(
     phi: f64,
     particles: u64,
@@ -34,18 +40,21 @@ fn homogeneous(
     cells: usize,
     blocks: usize,
     seed: u64,
-) -> [(f64, f64); 3] {
+    impurity: bool,
+) -> ([MeanErr; 2], Option<MeanErr>) {
     let mut c = binned_config(phi, particles, h_sigma, cells);
     c.walls.lower.kind = WallKind::Specular;
     c.walls.upper.kind = WallKind::Specular;
     c.drive.kind = DriveKind::Elastic;
-    c.impurities.push(ImpuritySpecies {
-        name: None,
-        mu: 2.0,
-        omega: 2.0,
-        alpha0: 1.0,
-        particles: particles / 2,
-    });
+    if impurity {
+        c.impurities.push(ImpuritySpecies {
+            name: None,
+            mu: 2.0,
+            omega: 2.0,
+            alpha0: 1.0,
+            particles: particles / 2,
+        });
+    }
     let mut e = EnskogSlab::<3>::new(&c, EnskogOptions { periodic: true }, seed).unwrap();
     let s = e.run_blocks(2.0, blocks);
     let (mut a, mut b, mut q) = (vec![], vec![], vec![]);
@@ -63,13 +72,16 @@ fn homogeneous(
                 / (4.0 * std::f64::consts::PI.sqrt() * n * t.sqrt()),
         );
         b.push(avg(field::PYY) / (n * t));
+        if !impurity {
+            continue;
+        }
         let n0 = avg(&field::impurity(0, field::N0));
         let r0 = avg(&field::impurity(0, extra_field::COLLISION_RATE0));
         let s0: f64 = 1.5;
         let g0 = (8.0 * t * 3.0 / (std::f64::consts::PI * 2.0)).sqrt();
         q.push(r0 / n0 / (n * std::f64::consts::PI * s0 * s0 * g0));
     }
-    [mean_err(&a), mean_err(&b), mean_err(&q)]
+    ([mean_err(&a), mean_err(&b)], impurity.then(|| mean_err(&q)))
 }
 
 fn check_homogeneous(
@@ -79,44 +91,55 @@ fn check_homogeneous(
     cells: usize,
     blocks: usize,
     seed: u64,
+    impurity: bool,
 ) {
-    let [a, b, q] = homogeneous(phi, particles, h_sigma, cells, blocks, seed);
+    let ([a, b], q) = homogeneous(phi, particles, h_sigma, cells, blocks, seed, impurity);
     let g = contact_value(Dimension::Three, phi).unwrap();
     let z = compressibility_factor(Dimension::Three, 1.0, phi).unwrap();
-    let g0 = impurity_contact_value(Dimension::Three, phi, 2.0).unwrap();
     println!(
-        "binned, phi = {phi}, dy = {:.3} sigma: nu/nu_B = {:.4} +- {:.4} (g = {g:.4}); p/nT = {:.4} +- {:.4} ({z:.4}); nu0/nu0_B = {:.4} +- {:.4} (chi0 = {g0:.4})",
+        "binned, phi = {phi}, dy = {:.3} sigma, impurity {impurity}: nu/nu_B = {:.4} +- {:.4} (g = {g:.4}); p/nT = {:.4} +- {:.4} ({z:.4})",
         h_sigma / cells as f64,
         a.0,
         a.1,
         b.0,
         b.1,
-        q.0,
-        q.1
     );
     // 4 standard errors plus the O(dt^2, dy) allowance of 0.5 % (as enskog_homogeneous.rs)
     assert!((a.0 - g).abs() < 4.0 * a.1 + 0.005 * g, "nu");
     assert!((b.0 - z).abs() < 4.0 * b.1 + 0.005 * z, "p");
-    assert!((q.0 - g0).abs() < 4.0 * q.1 + 0.005 * g0, "nu0");
+    if let Some(q) = q {
+        let g0 = impurity_contact_value(Dimension::Three, phi, 2.0).unwrap();
+        println!("  nu0/nu0_B = {:.4} +- {:.4} (chi0 = {g0:.4})", q.0, q.1);
+        assert!((q.0 - g0).abs() < 4.0 * q.1 + 0.005 * g0, "nu0");
+    }
 }
 
 #[test]
 fn binned_narrow_cells_give_the_enskog_rates_and_pressure() {
-    check_homogeneous(0.1, 8000, 20.0, 80, 12, 31);
-    check_homogeneous(0.2, 8000, 20.0, 80, 12, 32);
+    check_homogeneous(0.1, 8000, 20.0, 80, 12, 31, true);
+    check_homogeneous(0.2, 8000, 20.0, 80, 12, 32, true);
+}
+
+#[test]
+fn binned_gas_alone_gives_the_enskog_rate_and_pressure() {
+    check_homogeneous(0.1, 8000, 20.0, 80, 12, 51, false);
+    check_homogeneous(0.2, 8000, 20.0, 80, 12, 52, false);
 }
 
 #[test]
 fn binned_wide_cells_interior_path_gives_the_enskog_rates_and_pressure() {
-    check_homogeneous(0.1, 8000, 20.0, 5, 12, 33);
-    check_homogeneous(0.2, 8000, 20.0, 5, 12, 34);
+    check_homogeneous(0.1, 8000, 20.0, 5, 12, 33, true);
+    check_homogeneous(0.2, 8000, 20.0, 5, 12, 34, true);
 }
 
 #[test]
 #[ignore]
 fn binned_rates_and_pressure_long() {
     for (phi, seed) in [(0.1, 41), (0.2, 42)] {
-        check_homogeneous(phi, 40000, 20.0, 80, 40, seed);
+        check_homogeneous(phi, 40000, 20.0, 80, 40, seed, true);
+    }
+    for (phi, seed) in [(0.1, 61), (0.2, 62)] {
+        check_homogeneous(phi, 40000, 20.0, 80, 40, seed, false);
     }
 }
 
