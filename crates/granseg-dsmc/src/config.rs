@@ -116,16 +116,29 @@ pub enum CollisionModel {
 pub enum EnskogProposal {
     /// Contact direction uniform on the sphere, majorant `chi_max N_max g_max`
     /// over the cells within `sigma` (session 3; mean acceptance at most
-    /// `<g>/(4 g_max)`). Always used for d = 2.
+    /// `<g>/(4 g_max)`), gas and impurity candidates.
     Uniform,
-    /// d = 3 (the default since session 5): the partner displacement
+    /// d = 3 (the default in sessions 5-8): the partner displacement
     /// `sigma s_y` from bins of the cell width with a majorant per (cell, bin)
     /// and the azimuthal bound `M'(s_y)`, the azimuth drawn given `g` (about
     /// 1.5-2.5 times fewer candidates per collision); interior candidates in
-    /// impulse form. d = 2 uses [`EnskogProposal::Uniform`]. Checks against the
-    /// uniform proposal: `docs/derivations/enskog_dsmc_validation.md` 7.8.
-    #[default]
+    /// impulse form. For d = 2 the same as [`EnskogProposal::Uniform`]. Checks
+    /// against the uniform proposal: `docs/derivations/enskog_dsmc_validation.md` 7.8.
     Binned,
+    /// The default: [`EnskogProposal::Split`] if the cells are narrower than
+    /// two diameters (no gas particle can have its whole contact range in
+    /// its cell), otherwise [`EnskogProposal::Binned`], whose interior
+    /// candidates then cost a Boltzmann candidate (`dsmc_enskog.md` 14.6).
+    #[default]
+    Auto,
+    /// d = 2 and 3 (session 9): the gas-gas kernel split
+    /// between the two partners in proportion to their own speeds along the
+    /// contact direction, `(-s.g)_+ <= (-s.v_i)_+ + (s.v_j)_+`: each particle
+    /// proposes contact directions with density `(-s.v_i)_+` (its own share),
+    /// its partner's share is proposed by the partner; no bound on `|g|` nor on
+    /// the direction (`dsmc_enskog.md` section 14). Impurity candidates as with
+    /// `binned` (d = 3) or `uniform` (d = 2).
+    Split,
 }
 
 /// `[[impurity]]`: one species of test particles.
@@ -287,7 +300,7 @@ pub struct NumericsConfig {
     /// Interval of the internal monitor (steady state, Case II feedback), mean free times (default 5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub monitor_interval: Option<f64>,
-    /// Enskog engine only: the candidate proposal (default `binned`; d = 2 always `uniform`).
+    /// Enskog engine only: the candidate proposal (default `auto`: `split` for cells narrower than 2 sigma, else `binned`; `binned` is `uniform` for d = 2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub enskog_proposal: Option<EnskogProposal>,
 }

@@ -32,6 +32,15 @@
 //!    N_max g_max` (gas-gas, both velocities change), `R_k = N_k Omega_d
 //!    sigma_k^{d-1} (w/dy) chi0_max N_max g0_max` (impurity `k`, only the
 //!    impurity changes), `Omega_d = 4 pi` (`d = 3`), `2 pi` (`d = 2`).
+//!    This is the uniform proposal; the default for the gas-gas candidates
+//!    in cells narrower than `2 sigma` is the split proposal
+//!    ([`EnskogProposal::Split`], `dsmc_enskog.md` section 14; wider cells:
+//!    the binned proposal, section 9): each particle proposes its own share `(-s.v_i)_+/((-s.v_i)_+
+//!    + (s.v_j)_+)` of the kernel, the contact direction drawn with density
+//!    `(-s.v_i)_+` before the partner, and the partner's share is proposed
+//!    by the partner (rate `n_c beta_d (w/dy) B C`, no factor 1/2, `C` a
+//!    speed bound of the cell, `B` a bound of `N_j chi(mid)`); impurity
+//!    candidates are binned (`d = 3`, section 9) or uniform (`d = 2`).
 //! 3. collisional transfer: the momentum `dp_i` and energy
 //!    `(dE_i - dE_j)/2` gained by `i` cross every plane between `y_j` and
 //!    `y_i`; each cell receives `sign(y_i - y_j) X L_cell` (`L_cell` the
@@ -198,6 +207,10 @@ pub struct EnskogTotals {
     pub impurity_collisions: u64,
     /// Impurity-gas candidates.
     pub impurity_candidates: u64,
+    /// Split proposal: gas-gas candidates past stage 1 (the speed test), each
+    /// with a direction and a partner drawn (`dsmc_enskog.md` section 14).
+    #[serde(default)]
+    pub split_directed: u64,
 }
 
 /// One particle set in the in-place cell storage of the Boltzmann engine
@@ -1055,6 +1068,17 @@ impl GasPair<'_> {
     }
 }
 
+/// What the gas collisions of a cell change, with the geometry of
+/// [`GasPair`]: the cell's random stream, the gas velocities, the
+/// collisional-transfer sums and the energy dissipated.
+struct CellGas<'a, 'c, const D: usize> {
+    rng: &'a mut Rng,
+    gv: &'a mut Columns<'c, D>,
+    pair: &'a GasPair<'a>,
+    coll: &'a mut [f64],
+    dissipated: &'a mut f64,
+}
+
 /// The candidates of a cell whose only kind is the uniform proposal's gas
 /// boundary candidate (section 2; no interior particles, no impurity
 /// candidates), in a function of its own (`dsmc_enskog.md` 12.4): the same
@@ -1069,36 +1093,46 @@ struct UniformDraw<'a> {
     gm: f64,
     /// `chi_max N_max` over the cells within `sigma`.
     den: f64,
+    cells: GasCells<'a>,
+}
+
+/// Counters of [`UniformDraw::run`] and [`SplitDraw`].
+#[derive(Debug, Default)]
+struct DrawTally {
+    collisions: u64,
+    /// Candidates above their majorant (uniform: `|s.g| > g_max`; split:
+    /// `|v_i| > C`, stage 1 accepted with probability 1).
+    violations: u64,
+    beyond: u64,
+    /// Largest `|s.g|` above `g_max` (uniform).
+    viol: f64,
+    /// Candidates past stage 1 (split).
+    directed: u64,
+}
+
+/// The gas of the cells as the candidates of a cell see it: slots
+/// `base[c]..base[c] + count[c]`, contact values, the grid.
+#[derive(Clone, Copy)]
+struct GasCells<'a> {
     base: &'a [usize],
     count: &'a [u32],
     chi: &'a [f64],
     grid: &'a Grid,
 }
 
-/// Counters of [`UniformDraw::run`].
-#[derive(Debug, Default)]
-struct UniformTally {
-    collisions: u64,
-    violations: u64,
-    beyond: u64,
-    /// Largest `|s.g|` above `g_max`.
-    viol: f64,
-}
-
 impl UniformDraw<'_> {
     /// Runs `ncand` candidates; the dissipated energy is added to
     /// `dissipated` collision by collision.
     #[inline(never)]
-    fn run<const D: usize>(
-        &self,
-        ncand: u64,
-        rng: &mut Rng,
-        gv: &mut Columns<'_, D>,
-        pair: &GasPair<'_>,
-        coll: &mut [f64],
-        dissipated: &mut f64,
-    ) -> UniformTally {
-        let mut t = UniformTally::default();
+    fn run<const D: usize>(&self, ncand: u64, out: &mut CellGas<'_, '_, D>) -> DrawTally {
+        let CellGas {
+            rng,
+            gv,
+            pair,
+            coll,
+            dissipated,
+        } = out;
+        let mut t = DrawTally::default();
         let last = self.n_b.saturating_sub(1);
         let (c, gm) = (self.c, self.gm);
         for _ in 0..ncand {
@@ -1112,12 +1146,17 @@ impl UniformDraw<'_> {
             let s: [f64; D] = uniform_direction(rng);
             let i = self.split + li;
             let yi = pair.y[i] as f64;
-            let Some(cj) = cell_at(self.grid, pair.h, pair.periodic, yi - s[1]) else {
+            let Some(cj) = cell_at(self.cells.grid, pair.h, pair.periodic, yi - s[1]) else {
                 t.beyond += 1;
                 continue;
             };
-            let Some((j, nj)) = gas_partner(self.base, self.count, cj, (cj == c).then_some(i), r)
-            else {
+            let Some((j, nj)) = gas_partner(
+                self.cells.base,
+                self.cells.count,
+                cj,
+                (cj == c).then_some(i),
+                r,
+            ) else {
                 continue;
             };
             let (vi, vj) = (gv.at(i), gv.at(j));
@@ -1128,8 +1167,8 @@ impl UniformDraw<'_> {
             if sg >= 0.0 {
                 continue;
             }
-            let cm = cell_at(self.grid, pair.h, pair.periodic, yi - 0.5 * s[1]).unwrap_or(c);
-            let num = self.chi[cm] * nj as f64;
+            let cm = cell_at(self.cells.grid, pair.h, pair.periodic, yi - 0.5 * s[1]).unwrap_or(c);
+            let num = self.cells.chi[cm] * nj as f64;
             let lim = half_unit(r >> 32) * self.den * gm;
             if -sg > gm {
                 t.violations += 1;
@@ -1140,10 +1179,414 @@ impl UniformDraw<'_> {
             } else if lim >= num * (-sg) {
                 continue;
             }
-            *dissipated += pair.collide(gv, coll, i, j, &s, s[1], true);
+            **dissipated += pair.collide(gv, coll, i, j, &s, s[1], true);
             t.collisions += 1;
         }
         t
+    }
+}
+
+/// Margin of the speed bound of the split proposal: `C^2 = SPLIT_MARGIN2 x
+/// max |v|^2` over the cell's gas at its turn, so that a collision of the
+/// cell's turn rarely raises a speed above `C` (counted as a violation, the
+/// stage-1 acceptance then taken as 1; `dsmc_enskog.md` 14.3).
+const SPLIT_MARGIN2: f64 = 1.1;
+
+/// A contact direction `s` (the unit vector from the partner to the particle)
+/// with density `(-s.v_hat)_+ / beta_d` for the particle's velocity `v` (`vn =
+/// |v| > 0`), `beta_3 = pi`, `beta_2 = 2` (`dsmc_enskog.md` 14.2), returned
+/// as `m` with `s = -m/|m|`: d = 3, `m = v + |v| n` with `n` uniform on the
+/// sphere (the point `v_hat + n` of the unit sphere about `v_hat`, which
+/// passes through the origin, seen from the origin: the cosine law about
+/// `v_hat`); d = 2, `m = sqrt(1 - w^2) v + w v_perp` with `w` uniform on `[-1,
+/// 1]` (`sin` of the angle to `v_hat` uniform). `|m| > 0`.
+#[inline(always)]
+fn split_direction<const D: usize>(v: &[f64; D], vn: f64, rng: &mut Rng) -> [f64; D] {
+    let mut m = [0.0; D];
+    if D == 3 {
+        loop {
+            let r = rng.next_u64();
+            let a = 2.0 * half_unit(r >> 32) - 1.0;
+            let b = 2.0 * half_unit(r & 0xFFFF_FFFF) - 1.0;
+            let q = a * a + b * b;
+            if q >= 1.0 {
+                continue;
+            }
+            let f = 2.0 * (1.0 - q).sqrt() * vn;
+            let n = [a * f, b * f, (1.0 - 2.0 * q) * vn];
+            let mut m2 = 0.0;
+            for k in 0..D {
+                m[k] = v[k] + n[k];
+                m2 += m[k] * m[k];
+            }
+            if m2 < 1e-24 * vn * vn {
+                continue;
+            }
+            return m;
+        }
+    } else {
+        let w = 2.0 * half_unit(rng.next_u64() & 0xFFFF_FFFF) - 1.0;
+        let cw = (1.0 - w * w).max(0.0).sqrt();
+        m[0] = cw * v[0] - w * v[1];
+        m[1] = cw * v[1] + w * v[0];
+        m
+    }
+}
+
+/// `s_y = -m_y/|m|` of the direction `m` of [`split_direction`].
+#[inline(always)]
+fn split_sy<const D: usize>(m: &[f64; D]) -> f64 {
+    let m2: f64 = m.iter().map(|x| x * x).sum();
+    -m[1] / m2.sqrt()
+}
+
+/// Stage 1 of a split candidate: accept with `|v_i|/C` (`x1 C < |v_i|`, in
+/// squares), or always if `|v_i| > C` (a violation, counted by the caller).
+#[inline(always)]
+fn split_stage1(v2: f64, x1: f64, c2: f64) -> bool {
+    (v2 > c2) | (x1 * x1 * c2 < v2)
+}
+
+/// The bound `B_c = max_k N(c + k) max_m chi(c + m)` of the split proposal
+/// for every cell `c`, `k` over the partner cells within `r` cells (`r =
+/// ceil(sigma/dy)`), `m` from `floor(k/2) - 1` to `floor(k/2) + 2`: the cells
+/// that can hold the midpoint of a particle of `c` and a partner point in `c +
+/// k` (`[lo_c + k dy/2, lo_c + (k/2 + 3/2) dy)`, one cell of margin each
+/// side). Cells beyond a wall count 0 (wrapped if periodic). So `N_j chi(mid)
+/// <= B_c` for every candidate of `c`.
+fn split_pair_bound(count: &[usize], chi: &[f64], r: isize, periodic: bool) -> Vec<f64> {
+    let cells = count.len() as isize;
+    let at = |c: isize| -> Option<usize> {
+        if periodic {
+            Some(c.rem_euclid(cells) as usize)
+        } else {
+            (0..cells).contains(&c).then_some(c as usize)
+        }
+    };
+    (0..cells)
+        .map(|c| {
+            let mut b = 0.0f64;
+            for k in -r..=r {
+                let Some(cp) = at(c + k) else { continue };
+                let h = k.div_euclid(2);
+                let mut cm = 0.0f64;
+                for m in h - 1..=h + 2 {
+                    if let Some(q) = at(c + m) {
+                        cm = cm.max(chi[q]);
+                    }
+                }
+                b = b.max(count[cp] as f64 * cm);
+            }
+            b
+        })
+        .collect()
+}
+
+/// Candidates of the split proposal whose stage 1 is tested together.
+const SPLIT_BATCH: usize = 16;
+
+/// The gas-gas candidates of the split proposal in cell `c`
+/// (`dsmc_enskog.md` section 14). With `c_k = v_k` (the gas at rest on
+/// average, a fixed frame for every pair), `(-s.g)_+ <= e = (-s.v_i)_+ +
+/// (s.v_j)_+`: the share `theta_i = (-s.v_i)_+/e` of the kernel is proposed by
+/// `i`, the share `theta_j` by `j` (as the first particle of its own cell,
+/// with `-s`), and `theta_i + theta_j = 1`. A candidate: `i` uniform among the
+/// cell's `n_c` gas particles (rate `n_c beta_d (w/dy) N^ chi^ C`, no factor
+/// 1/2); accepted with `|v_i|/C` (stage 1, on `i` alone); `s` with density
+/// `(-s.v_hat_i)_+/beta_d` ([`split_direction`]); `j` uniform among the `N_j`
+/// gas particles of the cell of `y_i - sigma s_y` (none beyond a wall),
+/// accepted with `N_j/N^`, then with `chi(y_i - sigma s_y/2) (-s.g)_+/(chi^
+/// e)` (stage 2). The accepted `(j, s)` have the rate density `(w/dy) chi
+/// (-s.g)_+ theta_i`, `i`'s share of the Enskog kernel.
+struct SplitDraw<'a> {
+    c: usize,
+    /// First slot and number of the cell's gas particles.
+    g0: usize,
+    n_c: usize,
+    /// The speed bound `C^2` (squared) of the cell's gas.
+    c2: f64,
+    /// `B = max_k N(c + k) chi^(k)` over the partner cells within `sigma`,
+    /// `chi^(k)` the largest contact value over the midpoint cells of the
+    /// partner cell `c + k` ([`split_pair_bound`]).
+    bound: f64,
+    /// The speed bounds `C^2` of every cell (for cells whose turn is later:
+    /// raised when a collision gives one of their particles a larger speed).
+    c2cell: &'a [std::cell::Cell<f64>],
+    cells: GasCells<'a>,
+}
+
+impl SplitDraw<'_> {
+    /// `C^2 = SPLIT_MARGIN2 max |v|^2` over the cell's gas (current velocities).
+    fn speed_bound<const D: usize>(gv: &Columns<'_, D>, a: usize, b: usize) -> f64 {
+        // eight lanes of partial maxima (vectorised), then the lanes
+        let mut lanes = [0.0f32; 8];
+        let (x, y, z) = (&gv.v[0][a..b], &gv.v[1][a..b], &gv.v[D - 1][a..b]);
+        let zf = if D == 3 { 1.0f32 } else { 0.0 };
+        let (xc, yc, zc) = (x.chunks_exact(8), y.chunks_exact(8), z.chunks_exact(8));
+        let tail = (xc.remainder(), yc.remainder(), zc.remainder());
+        for ((xs, ys), zs) in xc.zip(yc).zip(zc) {
+            for k in 0..8 {
+                let v2 = xs[k] * xs[k] + ys[k] * ys[k] + zf * zs[k] * zs[k];
+                lanes[k] = lanes[k].max(v2);
+            }
+        }
+        let mut m = lanes.iter().copied().fold(0.0f32, f32::max);
+        for k in 0..tail.0.len() {
+            m = m.max(tail.0[k] * tail.0[k] + tail.1[k] * tail.1[k] + zf * tail.2[k] * tail.2[k]);
+        }
+        // f32 sum of squares: relative rounding below 1e-6, inside the margin
+        SPLIT_MARGIN2 * m as f64
+    }
+
+    /// One candidate with first particle `i` and stage-1 uniform `x1`;
+    /// returns the pair if it collided.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn one<const D: usize>(
+        &self,
+        i: usize,
+        x1: f64,
+        out: &mut CellGas<'_, '_, D>,
+        t: &mut DrawTally,
+    ) -> Option<(usize, usize)> {
+        let vi = out.gv.at(i);
+        let mut v2 = 0.0;
+        for x in &vi {
+            v2 += x * x;
+        }
+        if !split_stage1(v2, x1, self.c2) || v2 <= 0.0 {
+            return None;
+        }
+        t.violations += u64::from(v2 > self.c2);
+        t.directed += 1;
+        // s = -m/|m|; the tests below are homogeneous in |m|
+        let m = split_direction(&vi, v2.sqrt(), out.rng);
+        let sy = split_sy(&m);
+        let yi = out.pair.y[i] as f64;
+        let Some(cj) = cell_at(self.cells.grid, out.pair.h, out.pair.periodic, yi - sy) else {
+            t.beyond += 1;
+            return None;
+        };
+        // j from the low 32 bits of r (multiply-shift); the rest of that
+        // product, uniform on [0, 1) given j up to n_j 2^-32 (as the bins of
+        // section 13.2), tests N_j chi(mid)/B before j's velocity is read
+        let r = out.rng.next_u64();
+        let same = cj == self.c;
+        let nj = self.cells.count[cj] as usize - usize::from(same);
+        if nj == 0 {
+            return None;
+        }
+        let prod = (r & 0xFFFF_FFFF) * nj as u64;
+        let cm = self.cell_valid(out.pair, yi - 0.5 * sy).0;
+        if half_unit(prod) * self.bound >= nj as f64 * self.cells.chi[cm] {
+            return None;
+        }
+        let j0 = self.cells.base[cj] + (prod >> 32) as usize;
+        let j = if same && j0 >= i { j0 + 1 } else { j0 };
+        self.finish(i, j, &m, r, out, t)
+    }
+
+    /// The cell of `y` and whether it is inside the slab (wrapped if
+    /// periodic), without branches.
+    #[inline(always)]
+    fn cell_valid(&self, pair: &GasPair<'_>, y: f64) -> (usize, bool) {
+        if pair.periodic {
+            let yy = y - pair.h * ((y + pair.half) / pair.h).floor();
+            (self.cells.grid.cell_of(yy), true)
+        } else {
+            let inside = (y >= -pair.half) & (y <= pair.half);
+            (self.cells.grid.cell_of(y), inside)
+        }
+    }
+
+    /// The velocity test of a directed candidate (the `N_j chi(mid)/B` test
+    /// passed): with `v_i`, `v_j`, the direction `m` (`s = -m/|m|`) and the
+    /// partner word `r`, accept with `(-s.g)_+/e`, `x = U |m| e < |m| (-s.g)`.
+    /// Returns whether it passes and `|m| (-s.g)`.
+    #[inline(always)]
+    fn pretest<const D: usize>(vi: &[f64; D], vj: &[f64; D], m: &[f64; D], r: u64) -> (bool, f64) {
+        let (mut si, mut sj) = (0.0, 0.0);
+        for k in 0..D {
+            si += m[k] * vi[k];
+            sj -= m[k] * vj[k];
+        }
+        let sg = si + sj;
+        let x = half_unit(r >> 32) * (si + sj.max(0.0));
+        ((sg > 0.0) & (x < sg), sg)
+    }
+
+    /// `ncand` candidates (a cell without impurity candidates), in batches of
+    /// [`SPLIT_BATCH`] (`dsmc_enskog.md` 14.4): 32 random bits per candidate
+    /// for `i` (multiply-shift) and `x1` (the rest of the product); stage 1
+    /// of the batch on the velocities at its start; for those that pass, the
+    /// direction, the partner and the stage-2 pre-test, without branches, into
+    /// a bit mask; then in order: a candidate whose `i` collided earlier in the
+    /// batch is done again from the start ([`SplitDraw::one`], fresh words: the
+    /// decision to redo does not depend on its own draws), one whose `j`
+    /// collided is tested again on the current velocities, the others keep
+    /// their mask bit. The decisions are those of the candidates one by one.
+    #[inline(never)]
+    fn run<const D: usize>(&self, ncand: u64, out: &mut CellGas<'_, '_, D>) -> DrawTally {
+        let mut t = DrawTally::default();
+        let mut idx = [0usize; SPLIT_BATCH];
+        let mut x1 = [0.0f64; SPLIT_BATCH];
+        let mut jj = [usize::MAX; SPLIT_BATCH];
+        // the same slots as u32 (u32::MAX: no partner), for the marking
+        let mut idx32 = [u32::MAX; SPLIT_BATCH];
+        let mut jj32 = [u32::MAX; SPLIT_BATCH];
+        let mut mm = [[0.0f64; D]; SPLIT_BATCH];
+        let mut vv = [[0.0f64; D]; SPLIT_BATCH];
+        let mut vn = [0.0f64; SPLIT_BATCH];
+        let mut dl = [0usize; SPLIT_BATCH];
+        let mut rr = [0u64; SPLIT_BATCH];
+        let last = out.gv.v[0].len() - 1;
+        let mut left = ncand;
+        while left > 0 {
+            let kb = left.min(SPLIT_BATCH as u64) as usize;
+            left -= kb as u64;
+            let mut pass1 = 0u32;
+            let mut a = 0u64;
+            for q in 0..kb {
+                // 32 bits per candidate: i = (w n_c) >> 32 (multiply-shift)
+                // and x1 from the rest of the product, uniform on [0, 1)
+                // given i up to n_c 2^-32 (as the bins of section 13.2)
+                if q % 2 == 0 {
+                    a = out.rng.next_u64();
+                }
+                let w = if q % 2 == 0 { a >> 32 } else { a & 0xFFFF_FFFF };
+                let prod = w * self.n_c as u64;
+                let i = self.g0 + (prod >> 32) as usize;
+                let vi = out.gv.at(i);
+                let mut v2 = 0.0;
+                for x in &vi {
+                    v2 += x * x;
+                }
+                idx[q] = i;
+                idx32[q] = i as u32;
+                x1[q] = half_unit(prod);
+                jj[q] = usize::MAX;
+                jj32[q] = u32::MAX;
+                pass1 |= u32::from(split_stage1(v2, x1[q], self.c2) & (v2 > 0.0)) << q;
+            }
+            // stage 2 of the candidates past stage 1, on the batch-start
+            // velocities, in passes over them (short loop bodies whose
+            // chains overlap): |v_i|; the direction; the partner and the
+            // N_j chi(mid)/B test; the velocity test
+            let mut nd = 0;
+            let mut bits = pass1;
+            while bits != 0 {
+                let q = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                dl[nd] = q;
+                nd += 1;
+            }
+            for &q in &dl[..nd] {
+                let vi = out.gv.at(idx[q]);
+                let mut v2 = 0.0;
+                for x in &vi {
+                    v2 += x * x;
+                }
+                t.violations += u64::from(v2 > self.c2);
+                vv[q] = vi;
+                vn[q] = v2.sqrt();
+            }
+            t.directed += nd as u64;
+            for &q in &dl[..nd] {
+                mm[q] = split_direction(&vv[q], vn[q], out.rng);
+            }
+            let mut okm = 0u32;
+            for &q in &dl[..nd] {
+                let i = idx[q];
+                let sy = split_sy(&mm[q]);
+                let yi = out.pair.y[i] as f64;
+                let (cj, inside) = self.cell_valid(out.pair, yi - sy);
+                t.beyond += u64::from(!inside);
+                let r = out.rng.next_u64();
+                let same = cj == self.c;
+                let nj = (self.cells.count[cj] as usize).saturating_sub(usize::from(same));
+                let prod = (r & 0xFFFF_FFFF) * nj as u64;
+                let cm = self.cell_valid(out.pair, yi - 0.5 * sy).0;
+                let ntest = half_unit(prod) * self.bound < nj as f64 * self.cells.chi[cm];
+                let j0 = self.cells.base[cj] + (prod >> 32) as usize;
+                let j = (j0 + usize::from(same & (j0 >= i))).min(last);
+                let ok = inside & ntest;
+                rr[q] = r;
+                jj[q] = if ok { j } else { usize::MAX };
+                jj32[q] = if ok { j as u32 } else { u32::MAX };
+                okm |= u32::from(ok) << q;
+            }
+            let mut todo = 0u32;
+            let mut bits = okm;
+            while bits != 0 {
+                let q = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                let (pass, _) = Self::pretest(&out.gv.at(idx[q]), &out.gv.at(jj[q]), &mm[q], rr[q]);
+                todo |= u32::from(pass) << q;
+            }
+            let mut redo = 0u32;
+            while (todo | redo) != 0 {
+                let q = (todo | redo).trailing_zeros() as usize;
+                let bit = 1u32 << q;
+                let hit = if redo & bit != 0 {
+                    redo &= !bit;
+                    todo &= !bit;
+                    self.one(idx[q], x1[q], out, &mut t)
+                } else {
+                    todo &= !bit;
+                    self.finish(idx[q], jj[q], &mm[q], rr[q], out, &mut t)
+                };
+                if let Some((i, j)) = hit {
+                    // the later candidates of the batch with i or j as first
+                    // particle (redo) or partner (test again): the whole
+                    // batch compared at once (u32 lanes), masked to q+1..kb
+                    let (i, j) = (i as u32, j as u32);
+                    let (mut ri, mut rj) = (0u32, 0u32);
+                    for q2 in 0..SPLIT_BATCH {
+                        ri |= u32::from((idx32[q2] == i) | (idx32[q2] == j)) << q2;
+                        rj |= u32::from((jj32[q2] == i) | (jj32[q2] == j)) << q2;
+                    }
+                    let later = !((2u32 << q) - 1) & ((1u32 << kb) - 1);
+                    redo |= ri & later;
+                    todo |= rj & !ri & later;
+                }
+            }
+        }
+        t
+    }
+
+    /// The end of a directed candidate (`i`, its direction `m`, partner `j`
+    /// past the `N_j chi(mid)/B` test, partner word `r`), on the current
+    /// velocities: the velocity test, the collision.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn finish<const D: usize>(
+        &self,
+        i: usize,
+        j: usize,
+        m: &[f64; D],
+        r: u64,
+        out: &mut CellGas<'_, '_, D>,
+        t: &mut DrawTally,
+    ) -> Option<(usize, usize)> {
+        let (vi, vj) = (out.gv.at(i), out.gv.at(j));
+        let (pass, sg) = Self::pretest(&vi, &vj, m, r);
+        if !pass {
+            return None;
+        }
+        // h = (s.g) s = sg m/|m|^2, the partner point at y_i - s_y
+        let m2: f64 = m.iter().map(|x| x * x).sum();
+        let sy = split_sy(m);
+        let f = sg / m2;
+        let hv = m.map(|x| x * f);
+        *out.dissipated += out.pair.collide(out.gv, out.coll, i, j, &hv, sy, false);
+        t.collisions += 1;
+        // the partner's cell (its turn may be later) keeps its speed bound
+        let vj = out.gv.at(j);
+        let cj = self.cells.grid.cell_of(out.pair.y[j] as f64);
+        let b = SPLIT_MARGIN2 * vj.iter().map(|x| x * x).sum::<f64>();
+        let cell = &self.c2cell[cj];
+        cell.set(cell.get().max(b));
+        Some((i, j))
     }
 }
 
@@ -1177,6 +1620,18 @@ fn pretest_mask<const D: usize>(batch: &[Candidate], v: &Columns<'_, D>, gm: f64
 #[inline(always)]
 fn half_unit(r: u64) -> f64 {
     (r & 0xFFFF_FFFF) as f64 * (1.0 / (1u64 << 32) as f64)
+}
+
+/// The candidate proposal a run uses: the config's, with
+/// [`EnskogProposal::Auto`] (the default) resolved by the cell width `dy` (in
+/// `sigma`): split below two diameters, binned otherwise (`dsmc_enskog.md`
+/// 14.6).
+pub fn resolved_proposal(p: Option<EnskogProposal>, dy: f64) -> EnskogProposal {
+    match p.unwrap_or_default() {
+        EnskogProposal::Auto if dy < 2.0 => EnskogProposal::Split,
+        EnskogProposal::Auto => EnskogProposal::Binned,
+        q => q,
+    }
 }
 
 /// Total solid angle `Omega_d`: `4 pi` (`d = 3`), `2 pi` (`d = 2`).
@@ -1759,15 +2214,26 @@ impl<const D: usize> EnskogSlab<D> {
             }
             m
         };
-        let binned = D == 3
-            && self.cfg.numerics.enskog_proposal.unwrap_or_default() == EnskogProposal::Binned;
-        let r_gas = if binned { 0 } else { reach(1.0) };
+        let proposal = resolved_proposal(self.cfg.numerics.enskog_proposal, dy);
+        // the gas-gas candidates of the split proposal (section 14); impurity
+        // candidates (and the gas otherwise) binned for d = 3 unless uniform
+        let split = proposal == EnskogProposal::Split;
+        let binned = D == 3 && proposal != EnskogProposal::Uniform;
+        let binned_gas = binned && !split;
+        let r_gas = if binned_gas { 0 } else { reach(1.0) };
         let nmax: Vec<f64> = (0..cells)
             .map(|c| window_max(c, r_gas, &|cc| count(cc) as f64))
             .collect();
         let chimax: Vec<f64> = (0..cells)
             .map(|c| window_max(c, r_gas, &|cc| chi[cc]))
             .collect();
+        // the split proposal's bound per cell (N and chi jointly over the
+        // partner cells within sigma and their midpoint cells)
+        let split_bound: Vec<f64> = if split {
+            split_pair_bound(&gcount0, &chi, reach(1.0), self.opts.periodic)
+        } else {
+            Vec::new()
+        };
         let mut nmax0 = vec![0.0; cells * ns];
         let mut chimax0 = vec![0.0; cells * ns];
         for k in 0..ns {
@@ -1784,7 +2250,9 @@ impl<const D: usize> EnskogSlab<D> {
         let mut bins_imp = std::mem::take(&mut self.bins_imp);
         if binned {
             let counts: Vec<usize> = (0..cells).map(count).collect();
-            bins_gas.build(&counts, &chi, self.opts.periodic);
+            if binned_gas {
+                bins_gas.build(&counts, &chi, self.opts.periodic);
+            }
             let mut chik = vec![0.0; cells];
             for (k, bk) in bins_imp.iter_mut().enumerate() {
                 for c in 0..cells {
@@ -1896,14 +2364,33 @@ impl<const D: usize> EnskogSlab<D> {
         // (Only the velocities: the positions of a partner are never read,
         // those of the cell's own particles are read one cell ahead,
         // `dsmc_enskog.md` 13.3.)
+        // split proposal: the read-ahead reads every velocity of the cell
+        // and keeps its speed bound C^2, raised after every collision of one
+        // of its particles until its turn (a partner of earlier cells)
+        let c2cell = vec![std::cell::Cell::new(0.0f64); if split { cells } else { 0 }];
+        let read_ahead = |c: usize, gv: &Columns<'_, D>, c2cell: &[std::cell::Cell<f64>]| {
+            if split {
+                let (a, b) = (gbase[c], gbase[c] + gcount[c] as usize);
+                c2cell[c].set(SplitDraw::speed_bound(gv, a, b));
+                0.0
+            } else {
+                touch_cell(gv, gbase, gcount, c)
+            }
+        };
         for ci in 0..ahead {
-            touched_sum += touch_cell(&gv, gbase, gcount, sweep(ci));
+            touched_sum += read_ahead(sweep(ci), &gv, &c2cell);
         }
         touched_sum += touch_positions(gy, gbase, gcount, sweep(0));
+        let gas_cells = GasCells {
+            base: gbase,
+            count: gcount,
+            chi: &chi,
+            grid: &self.grid,
+        };
         for ci in 0..cells {
             let c = sweep(ci);
             if ci + ahead < cells {
-                touched_sum += touch_cell(&gv, gbase, gcount, sweep(ci + ahead));
+                touched_sum += read_ahead(sweep(ci + ahead), &gv, &c2cell);
             }
             if ci + 1 < cells {
                 touched_sum += touch_positions(gy, gbase, gcount, sweep(ci + 1));
@@ -1915,11 +2402,15 @@ impl<const D: usize> EnskogSlab<D> {
             let (n_a, n_b) = (gsplit - g0, g1 - gsplit);
             // candidate rates: [gas interior, gas other, (species k interior, other)...]
             let mut kinds = vec![0.0; 2 + 2 * ns];
-            if n_c >= 2 {
+            // split proposal: the speed bound C^2 of the cell's gas
+            let c2 = if split { c2cell[c].get() } else { 0.0 };
+            if n_c >= 2 && !split {
                 kinds[0] = 0.5 * n_a as f64 * beta * w_dy * (n_c - 1) as f64 * chi[c] * gm;
             }
             if n_c >= 1 {
-                kinds[1] = if binned {
+                kinds[1] = if split {
+                    n_c as f64 * beta * w_dy * split_bound[c] * c2.sqrt()
+                } else if binned_gas {
                     0.5 * n_b as f64 * 2.0 * PI * w_dy * bins_gas.total[c] * gm
                 } else {
                     0.5 * n_b as f64 * cross_g * w_dy * nmax[c] * chimax[c] * gm
@@ -1951,7 +2442,7 @@ impl<const D: usize> EnskogSlab<D> {
             let total: f64 = kinds.iter().sum();
             // particles each kind draws from, and the factor that maps the
             // kind's share of the kind uniform to a particle (below)
-            let mut kind_n = vec![n_a, n_b];
+            let mut kind_n = if split { vec![0, n_c] } else { vec![n_a, n_b] };
             for (_, _, _, ic, i_in) in &isets {
                 let n_in = i_in[c] as usize;
                 kind_n.extend([n_in, ic[c] as usize - n_in]);
@@ -2005,6 +2496,18 @@ impl<const D: usize> EnskogSlab<D> {
                     dy,
                     cells,
                 };
+                // the cell's gas state for the draws in functions of their own
+                macro_rules! cell_gas {
+                    () => {
+                        CellGas {
+                            rng: &mut *rng,
+                            gv: &mut gv,
+                            pair: &pair,
+                            coll: &mut coll,
+                            dissipated: &mut dissipated,
+                        }
+                    };
+                }
                 // gas collision of the pair (i, j): (i, j, s or h = (s.g) s,
                 // s_y, whether s), s the unit vector from j to i
                 macro_rules! collide_gas {
@@ -2178,7 +2681,7 @@ impl<const D: usize> EnskogSlab<D> {
                 }
                 // only binned gas boundary candidates: step (1) by BoundaryDraw
                 let only_boundary =
-                    binned && kinds.iter().enumerate().all(|(q, &r)| q == 1 || r == 0.0);
+                    binned_gas && kinds.iter().enumerate().all(|(q, &r)| q == 1 || r == 0.0);
                 let draw = BoundaryDraw {
                     c,
                     split: gsplit,
@@ -2195,7 +2698,7 @@ impl<const D: usize> EnskogSlab<D> {
                 // uniform proposal, only gas boundary candidates: the
                 // sequential loop in UniformDraw::run
                 let only_uniform =
-                    !binned && kinds.iter().enumerate().all(|(q, &r)| q == 1 || r == 0.0);
+                    !binned && !split && kinds.iter().enumerate().all(|(q, &r)| q == 1 || r == 0.0);
                 if only_uniform {
                     let run = UniformDraw {
                         c,
@@ -2205,18 +2708,33 @@ impl<const D: usize> EnskogSlab<D> {
                         n_b,
                         gm,
                         den: chimax[c] * nmax[c],
-                        base: gbase,
-                        count: gcount,
-                        chi: &chi,
-                        grid: &self.grid,
+                        cells: gas_cells,
                     };
-                    let t = run.run(ncand, rng, &mut gv, &pair, &mut coll, &mut dissipated);
+                    let mut out = cell_gas!();
+                    let t = run.run(ncand, &mut out);
                     self.totals.candidates += ncand;
                     self.totals.collisions += t.collisions;
                     self.totals.violations += t.violations;
                     self.totals.beyond_wall += t.beyond;
                     rates[c * rs] += t.collisions as f64;
                     viol_g[c] = viol_g[c].max(t.viol);
+                }
+                let split_draw = SplitDraw {
+                    c,
+                    g0,
+                    n_c,
+                    c2,
+                    bound: split_bound.get(c).copied().unwrap_or(0.0),
+                    c2cell: &c2cell,
+                    cells: gas_cells,
+                };
+                let mut st = DrawTally::default();
+                let only_split =
+                    split && kinds.iter().enumerate().all(|(q, &r)| q == 1 || r == 0.0);
+                if only_split {
+                    let mut out = cell_gas!();
+                    st = split_draw.run(ncand, &mut out);
+                    self.totals.candidates += ncand;
                 }
                 let mut left = if only_boundary { ncand } else { 0 };
                 while left > 0 {
@@ -2227,7 +2745,7 @@ impl<const D: usize> EnskogSlab<D> {
                     flush!();
                     kb = 0;
                 }
-                for _ in 0..if only_boundary || only_uniform {
+                for _ in 0..if only_boundary || only_uniform || only_split {
                     0
                 } else {
                     ncand
@@ -2249,6 +2767,17 @@ impl<const D: usize> EnskogSlab<D> {
                     let r = rng.next_u64();
                     if kind < 2 {
                         self.totals.candidates += 1;
+                    }
+                    if split && kind == 1 {
+                        if kb > 0 {
+                            flush!();
+                            kb = 0;
+                        }
+                        let i = g0 + li;
+                        let x1 = half_unit(r);
+                        let mut out = cell_gas!();
+                        split_draw.one(i, x1, &mut out, &mut st);
+                        continue;
                     }
                     if binned && kind != 0 {
                         // (1): into the batch
@@ -2368,6 +2897,11 @@ impl<const D: usize> EnskogSlab<D> {
                 if kb > 0 {
                     flush!();
                 }
+                self.totals.collisions += st.collisions;
+                self.totals.violations += st.violations;
+                self.totals.beyond_wall += st.beyond;
+                self.totals.split_directed += st.directed;
+                rates[c * rs] += st.collisions as f64;
             }
             rates[c * rs + 1] += dissipated;
             if case_i {
@@ -2626,7 +3160,7 @@ fn add_segment(
 /// `h_sigma = 30 lambda/chi`, `numerics.dt = 0.07/chi` (in dilute mean free
 /// times, the config's unit). `docs/derivations/dsmc_enskog.md` section 9.
 pub fn bench_config(particles: u64, phi: f64) -> DsmcConfig {
-    bench_config_with(particles, phi, EnskogProposal::Binned)
+    bench_config_with(particles, phi, EnskogProposal::default())
 }
 
 /// [`bench_config`] with the given candidate proposal.
@@ -2825,6 +3359,136 @@ impl EnskogRun {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`split_direction`]: `s = -m/|m|` has the density `(-s.v_hat)_+/beta_d`.
+    /// d = 3: `c = -s.v_hat` has density `2 c` on `[0, 1]`, so `c^2` is uniform
+    /// (ten bins within 5 binomial errors), `<c> = 2/3`; the azimuth about
+    /// `v_hat` is uniform (`<s.e1> = <s.e2> = 0`, `<(s.e1)^2> = <(s.e2)^2> =
+    /// 1/4`). d = 2: the angle `psi` to `-v_hat` has density `cos(psi)/2`, so
+    /// `sin(psi)` is uniform on `[-1, 1]`, `<cos psi> = pi/4`. Independent of
+    /// the construction: moments of the law, for a velocity of any length.
+    #[test]
+    fn split_direction_follows_the_cosine_law() {
+        let n = 400_000;
+        let tol = |var: f64| 5.0 * (var / n as f64).sqrt();
+        let mut rng = granseg_core::rng::stream(3, 1, 2, 9);
+        // d = 3, a velocity along no axis
+        let v: [f64; 3] = [0.3, -1.7, 0.9];
+        let vn = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let vh = v.map(|x| x / vn);
+        // e1, e2 normal to v_hat
+        let e1 = {
+            let a: [f64; 3] = [vh[1], -vh[0], 0.0];
+            let l = (a[0] * a[0] + a[1] * a[1]).sqrt();
+            a.map(|x| x / l)
+        };
+        let e2 = [
+            vh[1] * e1[2] - vh[2] * e1[1],
+            vh[2] * e1[0] - vh[0] * e1[2],
+            vh[0] * e1[1] - vh[1] * e1[0],
+        ];
+        let (mut sc, mut s1, mut s2, mut s11, mut s22) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut bins = [0usize; 10];
+        for _ in 0..n {
+            let m = split_direction(&v, vn, &mut rng);
+            let l = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
+            let s = m.map(|x| -x / l);
+            let dot = |a: &[f64; 3]| s[0] * a[0] + s[1] * a[1] + s[2] * a[2];
+            let c = -dot(&vh);
+            assert!(c >= -1e-12, "a receding direction: {c}");
+            sc += c;
+            let (a, b) = (dot(&e1), dot(&e2));
+            s1 += a;
+            s2 += b;
+            s11 += a * a;
+            s22 += b * b;
+            bins[((c * c * 10.0) as usize).min(9)] += 1;
+        }
+        let nf = n as f64;
+        assert!(
+            (sc / nf - 2.0 / 3.0).abs() < tol(1.0 / 2.0 - 4.0 / 9.0),
+            "<c>"
+        );
+        for (x, var) in [(s1 / nf, 0.25), (s2 / nf, 0.25)] {
+            assert!(x.abs() < tol(var), "azimuth mean {x}");
+        }
+        // <(s.e1)^2> = (1 - <c^2>)/2 = 1/4, variance below 1/16
+        for x in [s11 / nf, s22 / nf] {
+            assert!(
+                (x - 0.25).abs() < tol(1.0 / 16.0),
+                "azimuth second moment {x}"
+            );
+        }
+        for (k, &b) in bins.iter().enumerate() {
+            let p = 0.1;
+            let err = (nf * p * (1.0 - p)).sqrt();
+            assert!((b as f64 - nf * p).abs() < 5.0 * err, "bin {k}: {b}");
+        }
+        // d = 2
+        let v2: [f64; 2] = [-0.8, 0.45];
+        let vn2 = (v2[0] * v2[0] + v2[1] * v2[1]).sqrt();
+        let vh2 = v2.map(|x| x / vn2);
+        let (mut cs, mut bins2) = (0.0, [0usize; 10]);
+        for _ in 0..n {
+            let m = split_direction(&v2, vn2, &mut rng);
+            let l = (m[0] * m[0] + m[1] * m[1]).sqrt();
+            let s = m.map(|x| -x / l);
+            let c = -(s[0] * vh2[0] + s[1] * vh2[1]);
+            let sn = -(s[0] * -vh2[1] + s[1] * vh2[0]);
+            assert!(c >= -1e-12, "a receding direction: {c}");
+            cs += c;
+            bins2[(((sn + 1.0) * 5.0) as usize).min(9)] += 1;
+        }
+        // <cos^2 psi> = <1 - sin^2 psi> = 2/3
+        let var = 2.0 / 3.0 - (PI / 4.0).powi(2);
+        assert!((cs / nf - PI / 4.0).abs() < tol(var), "<cos psi>");
+        for (k, &b) in bins2.iter().enumerate() {
+            let err = (nf * 0.1 * 0.9).sqrt();
+            assert!(
+                (b as f64 - nf * 0.1).abs() < 5.0 * err,
+                "d = 2 bin {k}: {b}"
+            );
+        }
+    }
+
+    /// [`split_pair_bound`] bounds `N_j chi(mid)` for every candidate: random
+    /// positions in a cell and partner displacements `|t| <= 1` (the partner
+    /// and midpoint cells from [`Grid::cell_of`], as the engine), slab and
+    /// periodic, against random counts and contact values.
+    #[test]
+    fn split_pair_bound_bounds_every_candidate() {
+        let mut rng = granseg_core::rng::stream(5, 0, 0, 3);
+        for &(cells, h, periodic) in &[(40usize, 10.0, false), (37, 6.3, true), (9, 20.0, false)] {
+            let grid = Grid::new(cells, h, 1);
+            let dy = h / cells as f64;
+            let count: Vec<usize> = (0..cells).map(|_| (rng.next_u64() % 50) as usize).collect();
+            let chi: Vec<f64> = (0..cells)
+                .map(|_| 1.0 + unit(rng.next_u64()) * 3.0)
+                .collect();
+            let b = split_pair_bound(&count, &chi, (1.0 / dy).ceil() as isize, periodic);
+            for _ in 0..20_000 {
+                let c = (rng.next_u64() % cells as u64) as usize;
+                let y = -0.5 * h + (c as f64 + unit(rng.next_u64())) * dy;
+                if grid.cell_of(y) != c {
+                    continue;
+                }
+                let t = 2.0 * unit(rng.next_u64()) - 1.0;
+                let wrap = |x: f64| {
+                    if periodic {
+                        x - h * ((x + 0.5 * h) / h).floor()
+                    } else {
+                        x
+                    }
+                };
+                let (p, mid) = (wrap(y - t), wrap(y - 0.5 * t));
+                if !periodic && p.abs() > 0.5 * h {
+                    continue;
+                }
+                let v = count[grid.cell_of(p)] as f64 * chi[grid.cell_of(mid)];
+                assert!(v <= b[c], "cell {c}, t = {t}: {v} > {}", b[c]);
+            }
+        }
+    }
 
     /// [`azimuthal_mean`] against the midpoint rule of `(A - b cos phi)_+`
     /// (an independent quadrature), and its squeeze `A_+ <= F <= A_+ + b/pi`.

@@ -51,10 +51,14 @@ fn enskog_vs_boltzmann_collisions_per_cpu_second() {
         .filter_map(|x| x.trim().parse().ok())
         .collect();
     let mut b_rate = Vec::new();
-    let proposals = [EnskogProposal::Uniform, EnskogProposal::Binned];
+    let proposals = [
+        EnskogProposal::Uniform,
+        EnskogProposal::Binned,
+        EnskogProposal::Split,
+    ];
     let only = std::env::var("ENSKOG_BENCH_PROPOSAL").unwrap_or_default();
-    let mut e_rate = vec![Vec::new(); 2 * phis.len()];
-    let mut ratio = vec![Vec::new(); 2 * phis.len()];
+    let mut e_rate = vec![Vec::new(); proposals.len() * phis.len()];
+    let mut ratio = vec![Vec::new(); proposals.len() * phis.len()];
     for round in 0..rounds {
         let mut b_now = f64::NAN;
         if boltzmann {
@@ -101,8 +105,8 @@ fn enskog_vs_boltzmann_collisions_per_cpu_second() {
         for (p, prop) in proposals.iter().enumerate() {
             println!(
                 "medians: phi = {phi} {prop:?}: Enskog {:.3e} collisions per CPU-s, Enskog/Boltzmann cost per collision {:.2}",
-                median(&e_rate[2 * q + p]),
-                median(&ratio[2 * q + p])
+                median(&e_rate[proposals.len() * q + p]),
+                median(&ratio[proposals.len() * q + p])
             );
         }
     }

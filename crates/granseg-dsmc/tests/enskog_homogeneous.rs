@@ -118,6 +118,17 @@ fn enskog_collision_frequency_and_pressure_long() {
 /// `p/(nT) = 1 + 2 phi g(phi)` at phi = 0.2.
 #[test]
 fn enskog_disks_collision_frequency_and_pressure() {
+    disks(EnskogProposal::Uniform, 9);
+}
+
+/// The same with the split proposal (`dsmc_enskog.md` section 14), the only
+/// other proposal for disks.
+#[test]
+fn enskog_disks_split_collision_frequency_and_pressure() {
+    disks(EnskogProposal::Split, 19);
+}
+
+fn disks(proposal: EnskogProposal, seed: u64) {
     let phi = 0.2;
     let dim = Dimension::Two;
     let g = contact_value(dim, phi).unwrap();
@@ -125,7 +136,8 @@ fn enskog_disks_collision_frequency_and_pressure() {
     let mut c = homogeneous_config(phi, 6000, 40.0, 40, 1.0);
     c.system.d = 2;
     c.system.density = Some(density_for_volume_fraction(2, phi));
-    let mut e = EnskogSlab::<2>::new(&c, EnskogOptions { periodic: true }, 9).unwrap();
+    c.numerics.enskog_proposal = Some(proposal);
+    let mut e = EnskogSlab::<2>::new(&c, EnskogOptions { periodic: true }, seed).unwrap();
     let s = e.run_blocks(2.0, 12);
     let xs: Vec<[f64; 2]> = s
         .blocks
@@ -146,7 +158,7 @@ fn enskog_disks_collision_frequency_and_pressure() {
         let mean = xs.iter().map(|x| x[q]).sum::<f64>() / m;
         let err = (xs.iter().map(|x| (x[q] - mean).powi(2)).sum::<f64>() / (m - 1.0) / m).sqrt();
         println!(
-            "disks phi = {phi}: quantity {q}: {mean:.4} +- {err:.4}, Enskog-Henderson {want:.4}"
+            "disks ({proposal:?}) phi = {phi}: quantity {q}: {mean:.4} +- {err:.4}, Enskog-Henderson {want:.4}"
         );
         assert!((mean - want).abs() < 4.0 * err + 0.005 * want);
     }

@@ -3,7 +3,7 @@
 //! the Boltzmann engine (an independent code path).
 
 mod common;
-use common::{assert_identical_impurity_uniform, dense_config, mean_err};
+use common::{dense_config, mean_err};
 use granseg_analysis::profile::{BlockProfile, field};
 use granseg_core::Dimension;
 use granseg_dsmc::config::{DriveKind, EnskogProposal, ImpuritySpecies, WallKind};
@@ -75,12 +75,10 @@ fn heated_gas_pressure_carries_the_inelastic_collisional_transfer() {
 }
 
 /// The identical impurity of [`common::assert_identical_impurity_uniform`] with the
-/// uniform proposal (the default, binned, has the same check in `enskog_binned.rs`), cells of
-/// sigma/2.
+/// uniform proposal (the others have the same check in `enskog_binned.rs` and
+/// `enskog_split.rs`), cells of sigma/2.
 fn identical_impurity(particles: u64, blocks: usize, seed: u64) {
-    let mut c = dense_config(3, 0.1, particles, 12.0, 24);
-    c.numerics.enskog_proposal = Some(EnskogProposal::Uniform);
-    assert_identical_impurity_uniform(c, particles, blocks, seed, "uniform");
+    common::identical_impurity_with(EnskogProposal::Uniform, particles, blocks, seed, "uniform");
 }
 
 #[test]
@@ -231,30 +229,8 @@ fn dilute_limit_agrees_with_boltzmann_engine_long() {
 /// continues bit-identically (Case I, impurities, thermal walls).
 #[test]
 fn checkpoint_restores_the_run_bit_identically() {
-    let mut c = dense_config(3, 0.1, 2000, 12.0, 24);
-    c.system.alpha = 0.8;
-    c.drive.kind = DriveKind::CaseI;
-    c.sampling.block_time = 1.0;
-    c.impurities.push(ImpuritySpecies {
-        name: None,
-        mu: 2.0,
-        omega: 1.0,
-        alpha0: 0.8,
-        particles: 500,
-    });
-    let mut a = enskog::EnskogRun::new(&c, EnskogOptions::default(), 11).unwrap();
-    a.advance(60);
-    a.start_sampling();
-    a.advance(7);
-    let json = serde_json::to_string(&a.state()).unwrap();
-    let st: enskog::EnskogState = serde_json::from_str(&json).unwrap();
-    let mut b = enskog::EnskogRun::from_state(st).unwrap();
-    assert_eq!(b.step_count(), a.step_count());
-    let left = a.steps_per_block() - a.block_steps();
-    a.advance(left);
-    b.advance(left);
-    assert_eq!(a.take_block(), b.take_block());
-    assert_eq!(a.state(), b.state());
+    let c = common::checkpoint_config(None, 24, 1.0);
+    let (a, b) = common::assert_checkpoint_bit_identical(&c, 11);
     assert_eq!(a.monitor_history(), b.monitor_history());
     // a state that does not fit its config is an error, not a panic
     let mut bad = a.state();
@@ -476,54 +452,8 @@ fn case_i_dilute_limit_agrees_with_boltzmann_engine_long() {
 /// value), all independent closed forms.
 #[test]
 fn wide_cells_interior_path_gives_the_enskog_rates_and_pressure() {
-    use granseg_dsmc::sums::extra_field;
-    use granseg_theory::gas::contact::{contact_value, impurity_contact_value};
     for (phi, seed) in [(0.1, 21u64), (0.2, 22)] {
-        let mut c = dense_config(3, phi, 8000, 20.0, 5);
-        c.walls.lower.kind = WallKind::Specular;
-        c.walls.upper.kind = WallKind::Specular;
-        c.drive.kind = DriveKind::Elastic;
-        c.impurities.push(ImpuritySpecies {
-            name: None,
-            mu: 2.0,
-            omega: 2.0,
-            alpha0: 1.0,
-            particles: 4000,
-        });
-        let mut e = EnskogSlab::<3>::new(&c, EnskogOptions { periodic: true }, seed).unwrap();
-        let s = e.run_blocks(2.0, 12);
-        let (mut a, mut b, mut q) = (vec![], vec![], vec![]);
-        for blk in &s.blocks {
-            let avg = |name: &str| {
-                let v = &blk.fields[name];
-                v.iter().sum::<f64>() / v.len() as f64
-            };
-            let n = avg(field::N);
-            let (nv, tv) = (&blk.fields[field::N], &blk.fields[field::T]);
-            let t = nv.iter().zip(tv).map(|(x, y)| x * y).sum::<f64>() / nv.len() as f64 / n;
-            a.push(
-                2.0 * avg(field::COLLISION_RATE)
-                    / n
-                    / (4.0 * std::f64::consts::PI.sqrt() * n * t.sqrt()),
-            );
-            b.push(avg(field::PYY) / (n * t));
-            let n0 = avg(&field::impurity(0, field::N0));
-            let r0 = avg(&field::impurity(0, extra_field::COLLISION_RATE0));
-            let s0: f64 = 1.5;
-            let g0 = (8.0 * t * 3.0 / (std::f64::consts::PI * 2.0)).sqrt();
-            q.push(r0 / n0 / (n * std::f64::consts::PI * s0 * s0 * g0));
-        }
-        let (a, b, q) = (mean_err(&a), mean_err(&b), mean_err(&q));
-        let g = contact_value(Dimension::Three, phi).unwrap();
-        let z = compressibility_factor(Dimension::Three, 1.0, phi).unwrap();
-        let g0 = impurity_contact_value(Dimension::Three, phi, 2.0).unwrap();
-        println!(
-            "wide cells phi = {phi}: nu/nu_B = {:.4} +- {:.4} (g = {g:.4}); p/nT = {:.4} +- {:.4} ({z:.4}); nu0/nu0_B = {:.4} +- {:.4} (chi0 = {g0:.4})",
-            a.0, a.1, b.0, b.1, q.0, q.1
-        );
-        // 4 standard errors plus the O(dt^2) allowance of 0.5 % (as enskog_homogeneous.rs)
-        assert!((a.0 - g).abs() < 4.0 * a.1 + 0.005 * g, "nu");
-        assert!((b.0 - z).abs() < 4.0 * b.1 + 0.005 * z, "p");
-        assert!((q.0 - g0).abs() < 4.0 * q.1 + 0.005 * g0, "nu0");
+        let c = dense_config(3, phi, 8000, 20.0, 5);
+        common::check_homogeneous(c, 12, seed, true, "wide cells, default proposal");
     }
 }
