@@ -1383,7 +1383,7 @@ impl SplitDraw<'_> {
         }
         let j0 = self.cells.base[cj] + (prod >> 32) as usize;
         let j = if same && j0 >= i { j0 + 1 } else { j0 };
-        self.finish(i, j, &m, r, out, t)
+        self.finish(i, j, cj, &m, r, out, t)
     }
 
     /// The cell of `y` and whether it is inside the slab (wrapped if
@@ -1439,6 +1439,7 @@ impl SplitDraw<'_> {
         let mut vn = [0.0f64; SPLIT_BATCH];
         let mut dl = [0usize; SPLIT_BATCH];
         let mut rr = [0u64; SPLIT_BATCH];
+        let mut ccj = [0usize; SPLIT_BATCH];
         let last = out.gv.v[0].len() - 1;
         let mut left = ncand;
         while left > 0 {
@@ -1511,6 +1512,7 @@ impl SplitDraw<'_> {
                 let j = (j0 + usize::from(same & (j0 >= i))).min(last);
                 let ok = inside & ntest;
                 rr[q] = r;
+                ccj[q] = cj;
                 jj[q] = if ok { j } else { usize::MAX };
                 jj32[q] = if ok { j as u32 } else { u32::MAX };
                 okm |= u32::from(ok) << q;
@@ -1533,7 +1535,7 @@ impl SplitDraw<'_> {
                     self.one(idx[q], x1[q], out, &mut t)
                 } else {
                     todo &= !bit;
-                    self.finish(idx[q], jj[q], &mm[q], rr[q], out, &mut t)
+                    self.finish(idx[q], jj[q], ccj[q], &mm[q], rr[q], out, &mut t)
                 };
                 if let Some((i, j)) = hit {
                     // the later candidates of the batch with i or j as first
@@ -1554,8 +1556,8 @@ impl SplitDraw<'_> {
         t
     }
 
-    /// The end of a directed candidate (`i`, its direction `m`, partner `j`
-    /// past the `N_j chi(mid)/B` test, partner word `r`), on the current
+    /// The end of a directed candidate (`i`, its direction `m`, partner `j` in
+    /// cell `cj` past the `N_j chi(mid)/B` test, partner word `r`), on the current
     /// velocities: the velocity test, the collision.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
@@ -1563,6 +1565,7 @@ impl SplitDraw<'_> {
         &self,
         i: usize,
         j: usize,
+        cj: usize,
         m: &[f64; D],
         r: u64,
         out: &mut CellGas<'_, '_, D>,
@@ -1580,9 +1583,8 @@ impl SplitDraw<'_> {
         let hv = m.map(|x| x * f);
         *out.dissipated += out.pair.collide(out.gv, out.coll, i, j, &hv, sy, false);
         t.collisions += 1;
-        // the partner's cell (its turn may be later) keeps its speed bound
+        // the partner's cell `cj` (its turn may be later) keeps its speed bound
         let vj = out.gv.at(j);
-        let cj = self.cells.grid.cell_of(out.pair.y[j] as f64);
         let b = SPLIT_MARGIN2 * vj.iter().map(|x| x * x).sum::<f64>();
         let cell = &self.c2cell[cj];
         cell.set(cell.get().max(b));
