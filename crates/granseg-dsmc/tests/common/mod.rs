@@ -228,7 +228,12 @@ pub fn identical_impurity_with(
     seed: u64,
     label: &str,
 ) {
-    let mut c = dense_config(3, 0.1, particles, 12.0, 24);
+    // 24 cells (sigma/2), or `IDENT_CELLS` (a study of the resolution)
+    let cells = std::env::var("IDENT_CELLS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(24);
+    let mut c = dense_config(3, 0.1, particles, 12.0, cells);
     c.numerics.enskog_proposal = Some(proposal);
     assert_identical_impurity_uniform(c, particles, blocks, seed, label);
 }
