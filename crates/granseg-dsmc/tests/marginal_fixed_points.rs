@@ -9,7 +9,8 @@
 //! (gas), `FP_IMPURITIES` (per species), `FP_REPLICAS`, `FP_BLOCKS`,
 //! `FP_TRANSIENT`, `FP_SEED`, `FP_SPECIES` = "omega mu omega mu ...", `FP_TEMPERATURE_RATIO`
 //! (T+/T-, 3), `FP_H` (width in dilute mean free paths, 12) and
-//! `FP_CASE` = "case_i" | "fourier" (identical impurity only).
+//! `FP_CASE` = "case_i" | "fourier" (identical impurity only), `FP_PROPOSAL` =
+//! "split" | "binned" | "uniform" (default: the engine's `auto`).
 
 use granseg_analysis::stats::Estimate;
 use granseg_core::Mechanics;
@@ -46,6 +47,13 @@ fn spec_from_env(particles: u64, per_species: u64, blocks: usize) -> MarginalSpe
     s.transient = env_f("FP_TRANSIENT", 30.0);
     s.temperature_ratio = env_f("FP_TEMPERATURE_RATIO", s.temperature_ratio);
     s.h_mean_free_paths = env_f("FP_H", s.h_mean_free_paths);
+    // the candidate proposal (default: the engine's `auto`)
+    s.proposal = match std::env::var("FP_PROPOSAL").as_deref() {
+        Ok("binned") => Some(granseg_dsmc::config::EnskogProposal::Binned),
+        Ok("uniform") => Some(granseg_dsmc::config::EnskogProposal::Uniform),
+        Ok("split") => Some(granseg_dsmc::config::EnskogProposal::Split),
+        _ => s.proposal,
+    };
     s
 }
 
