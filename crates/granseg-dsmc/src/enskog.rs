@@ -932,14 +932,20 @@ fn interior_impulse<const D: usize>(g: &[f64; D], g2: f64, rng: &mut Rng) -> ([f
 /// beyond a wall.
 #[inline(always)]
 fn cell_at(grid: &Grid, h: f64, periodic: bool, y: f64) -> Option<usize> {
+    let (c, inside) = cell_in_slab(grid, h, periodic, y);
+    inside.then_some(c)
+}
+
+/// [`cell_at`] without branches: the cell of `y` (wrapped if periodic, else
+/// clamped to the grid) and whether `y` lies inside the slab.
+#[inline(always)]
+fn cell_in_slab(grid: &Grid, h: f64, periodic: bool, y: f64) -> (usize, bool) {
     let half = 0.5 * h;
     if periodic {
         let yy = y - h * ((y + half) / h).floor();
-        Some(grid.cell_of(yy))
-    } else if y < -half || y > half {
-        None
+        (grid.cell_of(yy), true)
     } else {
-        Some(grid.cell_of(y))
+        (grid.cell_of(y), !(y < -half || y > half))
     }
 }
 
@@ -1291,19 +1297,20 @@ const SPLIT_BATCH: usize = 16;
 /// (s.v_j)_+`: the share `theta_i = (-s.v_i)_+/e` of the kernel is proposed by
 /// `i`, the share `theta_j` by `j` (as the first particle of its own cell,
 /// with `-s`), and `theta_i + theta_j = 1`. A candidate: `i` uniform among the
-/// cell's `n_c` gas particles (rate `n_c beta_d (w/dy) N^ chi^ C`, no factor
-/// 1/2); accepted with `|v_i|/C` (stage 1, on `i` alone); `s` with density
+/// cell's `n_c` gas particles (rate `n_c beta_d (w/dy) B C`, no factor 1/2);
+/// accepted with `|v_i|/C` (stage 1, on `i` alone); `s` with density
 /// `(-s.v_hat_i)_+/beta_d` ([`split_direction`]); `j` uniform among the `N_j`
 /// gas particles of the cell of `y_i - sigma s_y` (none beyond a wall),
-/// accepted with `N_j/N^`, then with `chi(y_i - sigma s_y/2) (-s.g)_+/(chi^
-/// e)` (stage 2). The accepted `(j, s)` have the rate density `(w/dy) chi
-/// (-s.g)_+ theta_i`, `i`'s share of the Enskog kernel.
+/// accepted with `N_j chi(y_i - sigma s_y/2)/B`, then with `(-s.g)_+/e` (stage
+/// 2). The accepted `(j, s)` have the rate density `(w/dy) chi (-s.g)_+
+/// theta_i`, `i`'s share of the Enskog kernel.
 struct SplitDraw<'a> {
     c: usize,
     /// First slot and number of the cell's gas particles.
     g0: usize,
     n_c: usize,
-    /// The speed bound `C^2` (squared) of the cell's gas.
+    /// The speed bound `C^2` (squared) of the cell's gas, fixed at its turn
+    /// (the candidate count was drawn with it).
     c2: f64,
     /// `B = max_k N(c + k) chi^(k)` over the partner cells within `sigma`,
     /// `chi^(k)` the largest contact value over the midpoint cells of the
@@ -1341,7 +1348,6 @@ impl SplitDraw<'_> {
     /// One candidate with first particle `i` and stage-1 uniform `x1`;
     /// returns the pair if it collided.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
     fn one<const D: usize>(
         &self,
         i: usize,
@@ -1386,17 +1392,10 @@ impl SplitDraw<'_> {
         self.finish(i, j, cj, &m, r, out, t)
     }
 
-    /// The cell of `y` and whether it is inside the slab (wrapped if
-    /// periodic), without branches.
+    /// [`cell_in_slab`] of `y` in the slab of `pair`.
     #[inline(always)]
     fn cell_valid(&self, pair: &GasPair<'_>, y: f64) -> (usize, bool) {
-        if pair.periodic {
-            let yy = y - pair.h * ((y + pair.half) / pair.h).floor();
-            (self.cells.grid.cell_of(yy), true)
-        } else {
-            let inside = (y >= -pair.half) & (y <= pair.half);
-            (self.cells.grid.cell_of(y), inside)
-        }
+        cell_in_slab(self.cells.grid, pair.h, pair.periodic, y)
     }
 
     /// The velocity test of a directed candidate (the `N_j chi(mid)/B` test
@@ -1404,7 +1403,12 @@ impl SplitDraw<'_> {
     /// partner word `r`, accept with `(-s.g)_+/e`, `x = U |m| e < |m| (-s.g)`.
     /// Returns whether it passes and `|m| (-s.g)`.
     #[inline(always)]
-    fn pretest<const D: usize>(vi: &[f64; D], vj: &[f64; D], m: &[f64; D], r: u64) -> (bool, f64) {
+    fn velocity_test<const D: usize>(
+        vi: &[f64; D],
+        vj: &[f64; D],
+        m: &[f64; D],
+        r: u64,
+    ) -> (bool, f64) {
         let (mut si, mut sj) = (0.0, 0.0);
         for k in 0..D {
             si += m[k] * vi[k];
@@ -1428,12 +1432,12 @@ impl SplitDraw<'_> {
     #[inline(never)]
     fn run<const D: usize>(&self, ncand: u64, out: &mut CellGas<'_, '_, D>) -> DrawTally {
         let mut t = DrawTally::default();
-        let mut idx = [0usize; SPLIT_BATCH];
+        // first particles and partners as u32 slots (u32::MAX: no partner),
+        // compared in lanes by the marking
+        let mut idx = [u32::MAX; SPLIT_BATCH];
+        let mut jj = [u32::MAX; SPLIT_BATCH];
         let mut x1 = [0.0f64; SPLIT_BATCH];
-        let mut jj = [usize::MAX; SPLIT_BATCH];
-        // the same slots as u32 (u32::MAX: no partner), for the marking
-        let mut idx32 = [u32::MAX; SPLIT_BATCH];
-        let mut jj32 = [u32::MAX; SPLIT_BATCH];
+        let mut v2s = [0.0f64; SPLIT_BATCH];
         let mut mm = [[0.0f64; D]; SPLIT_BATCH];
         let mut vv = [[0.0f64; D]; SPLIT_BATCH];
         let mut vn = [0.0f64; SPLIT_BATCH];
@@ -1462,11 +1466,10 @@ impl SplitDraw<'_> {
                 for x in &vi {
                     v2 += x * x;
                 }
-                idx[q] = i;
-                idx32[q] = i as u32;
+                idx[q] = i as u32;
                 x1[q] = half_unit(prod);
-                jj[q] = usize::MAX;
-                jj32[q] = u32::MAX;
+                v2s[q] = v2;
+                jj[q] = u32::MAX;
                 pass1 |= u32::from(split_stage1(v2, x1[q], self.c2) & (v2 > 0.0)) << q;
             }
             // stage 2 of the candidates past stage 1, on the batch-start
@@ -1482,14 +1485,9 @@ impl SplitDraw<'_> {
                 nd += 1;
             }
             for &q in &dl[..nd] {
-                let vi = out.gv.at(idx[q]);
-                let mut v2 = 0.0;
-                for x in &vi {
-                    v2 += x * x;
-                }
-                t.violations += u64::from(v2 > self.c2);
-                vv[q] = vi;
-                vn[q] = v2.sqrt();
+                t.violations += u64::from(v2s[q] > self.c2);
+                vv[q] = out.gv.at(idx[q] as usize);
+                vn[q] = v2s[q].sqrt();
             }
             t.directed += nd as u64;
             for &q in &dl[..nd] {
@@ -1497,7 +1495,7 @@ impl SplitDraw<'_> {
             }
             let mut okm = 0u32;
             for &q in &dl[..nd] {
-                let i = idx[q];
+                let i = idx[q] as usize;
                 let sy = split_sy(&mm[q]);
                 let yi = out.pair.y[i] as f64;
                 let (cj, inside) = self.cell_valid(out.pair, yi - sy);
@@ -1513,8 +1511,7 @@ impl SplitDraw<'_> {
                 let ok = inside & ntest;
                 rr[q] = r;
                 ccj[q] = cj;
-                jj[q] = if ok { j } else { usize::MAX };
-                jj32[q] = if ok { j as u32 } else { u32::MAX };
+                jj[q] = if ok { j as u32 } else { u32::MAX };
                 okm |= u32::from(ok) << q;
             }
             let mut todo = 0u32;
@@ -1522,7 +1519,8 @@ impl SplitDraw<'_> {
             while bits != 0 {
                 let q = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                let (pass, _) = Self::pretest(&out.gv.at(idx[q]), &out.gv.at(jj[q]), &mm[q], rr[q]);
+                let (vi, vj) = (out.gv.at(idx[q] as usize), out.gv.at(jj[q] as usize));
+                let (pass, _) = Self::velocity_test(&vi, &vj, &mm[q], rr[q]);
                 todo |= u32::from(pass) << q;
             }
             let mut redo = 0u32;
@@ -1532,10 +1530,11 @@ impl SplitDraw<'_> {
                 let hit = if redo & bit != 0 {
                     redo &= !bit;
                     todo &= !bit;
-                    self.one(idx[q], x1[q], out, &mut t)
+                    self.one(idx[q] as usize, x1[q], out, &mut t)
                 } else {
                     todo &= !bit;
-                    self.finish(idx[q], jj[q], ccj[q], &mm[q], rr[q], out, &mut t)
+                    let (i, j) = (idx[q] as usize, jj[q] as usize);
+                    self.finish(i, j, ccj[q], &mm[q], rr[q], out, &mut t)
                 };
                 if let Some((i, j)) = hit {
                     // the later candidates of the batch with i or j as first
@@ -1544,8 +1543,8 @@ impl SplitDraw<'_> {
                     let (i, j) = (i as u32, j as u32);
                     let (mut ri, mut rj) = (0u32, 0u32);
                     for q2 in 0..SPLIT_BATCH {
-                        ri |= u32::from((idx32[q2] == i) | (idx32[q2] == j)) << q2;
-                        rj |= u32::from((jj32[q2] == i) | (jj32[q2] == j)) << q2;
+                        ri |= u32::from((idx[q2] == i) | (idx[q2] == j)) << q2;
+                        rj |= u32::from((jj[q2] == i) | (jj[q2] == j)) << q2;
                     }
                     let later = !((2u32 << q) - 1) & ((1u32 << kb) - 1);
                     redo |= ri & later;
@@ -1572,7 +1571,7 @@ impl SplitDraw<'_> {
         t: &mut DrawTally,
     ) -> Option<(usize, usize)> {
         let (vi, vj) = (out.gv.at(i), out.gv.at(j));
-        let (pass, sg) = Self::pretest(&vi, &vj, m, r);
+        let (pass, sg) = Self::velocity_test(&vi, &vj, m, r);
         if !pass {
             return None;
         }
@@ -2222,13 +2221,18 @@ impl<const D: usize> EnskogSlab<D> {
         let split = proposal == EnskogProposal::Split;
         let binned = D == 3 && proposal != EnskogProposal::Uniform;
         let binned_gas = binned && !split;
-        let r_gas = if binned_gas { 0 } else { reach(1.0) };
-        let nmax: Vec<f64> = (0..cells)
-            .map(|c| window_max(c, r_gas, &|cc| count(cc) as f64))
-            .collect();
-        let chimax: Vec<f64> = (0..cells)
-            .map(|c| window_max(c, r_gas, &|cc| chi[cc]))
-            .collect();
+        // the uniform proposal's majorants over the cells within sigma (its
+        // gas candidates only)
+        let uniform_gas = !binned_gas && !split;
+        let gas_window = |f: &dyn Fn(usize) -> f64| -> Vec<f64> {
+            if uniform_gas {
+                (0..cells).map(|c| window_max(c, reach(1.0), f)).collect()
+            } else {
+                Vec::new()
+            }
+        };
+        let nmax = gas_window(&|cc| count(cc) as f64);
+        let chimax = gas_window(&|cc| chi[cc]);
         // the split proposal's bound per cell (N and chi jointly over the
         // partner cells within sigma and their midpoint cells)
         let split_bound: Vec<f64> = if split {
