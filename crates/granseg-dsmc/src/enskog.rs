@@ -1242,8 +1242,23 @@ fn split_direction<const D: usize>(v: &[f64; D], vn: f64, rng: &mut Rng) -> [f64
 /// `s_y = -m_y/|m|` of the direction `m` of [`split_direction`].
 #[inline(always)]
 fn split_sy<const D: usize>(m: &[f64; D]) -> f64 {
-    let m2: f64 = m.iter().map(|x| x * x).sum();
-    -m[1] / m2.sqrt()
+    -m[1] / norm2(m).sqrt()
+}
+
+/// A directed candidate of the split proposal as [`SplitDraw::finish`]
+/// takes it: the direction `m` (`s = -m/|m|`), `s_y`, and, if it passed the
+/// velocity test on the current velocities, `(-s.g)/|m| = |m| (-s.g)/|m|^2`
+/// (the impulse `h = (s.g) s` is `m` times it), else `None`.
+struct Directed<const D: usize> {
+    m: [f64; D],
+    sy: f64,
+    tested: Option<f64>,
+}
+
+/// `|m|^2`.
+#[inline(always)]
+fn norm2<const D: usize>(m: &[f64; D]) -> f64 {
+    m.iter().map(|x| x * x).sum()
 }
 
 /// Stage 1 of a split candidate: accept with `|v_i|/C` (`x1 C < |v_i|`, in
@@ -1389,7 +1404,12 @@ impl SplitDraw<'_> {
         }
         let j0 = self.cells.base[cj] + (prod >> 32) as usize;
         let j = if same && j0 >= i { j0 + 1 } else { j0 };
-        self.finish(i, j, cj, &m, r, out, t)
+        let dir = Directed {
+            m,
+            sy,
+            tested: None,
+        };
+        self.finish(i, j, cj, &dir, r, out, t)
     }
 
     /// [`cell_in_slab`] of `y` in the slab of `pair`.
@@ -1444,6 +1464,8 @@ impl SplitDraw<'_> {
         let mut dl = [0usize; SPLIT_BATCH];
         let mut rr = [0u64; SPLIT_BATCH];
         let mut ccj = [0usize; SPLIT_BATCH];
+        let mut sys = [0.0f64; SPLIT_BATCH];
+        let mut hfs = [0.0f64; SPLIT_BATCH];
         let last = out.gv.v[0].len() - 1;
         let mut left = ncand;
         while left > 0 {
@@ -1511,6 +1533,7 @@ impl SplitDraw<'_> {
                 let ok = inside & ntest;
                 rr[q] = r;
                 ccj[q] = cj;
+                sys[q] = sy;
                 jj[q] = if ok { j as u32 } else { u32::MAX };
                 okm |= u32::from(ok) << q;
             }
@@ -1519,11 +1542,14 @@ impl SplitDraw<'_> {
             while bits != 0 {
                 let q = bits.trailing_zeros() as usize;
                 bits &= bits - 1;
-                let (vi, vj) = (out.gv.at(idx[q] as usize), out.gv.at(jj[q] as usize));
-                let (pass, _) = Self::velocity_test(&vi, &vj, &mm[q], rr[q]);
+                let (vi, vj) = (vv[q], out.gv.at(jj[q] as usize));
+                let (pass, sg) = Self::velocity_test(&vi, &vj, &mm[q], rr[q]);
                 todo |= u32::from(pass) << q;
+                hfs[q] = sg / norm2(&mm[q]);
             }
-            let mut redo = 0u32;
+            // todo: to be finished; retest: its velocities changed since
+            // the test above (a partner of an earlier collision of the batch)
+            let (mut redo, mut retest) = (0u32, 0u32);
             while (todo | redo) != 0 {
                 let q = (todo | redo).trailing_zeros() as usize;
                 let bit = 1u32 << q;
@@ -1534,7 +1560,12 @@ impl SplitDraw<'_> {
                 } else {
                     todo &= !bit;
                     let (i, j) = (idx[q] as usize, jj[q] as usize);
-                    self.finish(i, j, ccj[q], &mm[q], rr[q], out, &mut t)
+                    let dir = Directed {
+                        m: mm[q],
+                        sy: sys[q],
+                        tested: (retest & bit == 0).then_some(hfs[q]),
+                    };
+                    self.finish(i, j, ccj[q], &dir, rr[q], out, &mut t)
                 };
                 if let Some((i, j)) = hit {
                     // the later candidates of the batch with i or j as first
@@ -1549,15 +1580,16 @@ impl SplitDraw<'_> {
                     let later = !((2u32 << q) - 1) & ((1u32 << kb) - 1);
                     redo |= ri & later;
                     todo |= rj & !ri & later;
+                    retest |= rj & !ri & later;
                 }
             }
         }
         t
     }
 
-    /// The end of a directed candidate (`i`, its direction `m`, partner `j` in
+    /// The end of a directed candidate (`i`, its direction, partner `j` in
     /// cell `cj` past the `N_j chi(mid)/B` test, partner word `r`), on the current
-    /// velocities: the velocity test, the collision.
+    /// velocities: the velocity test (unless `dir` carries it), the collision.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn finish<const D: usize>(
@@ -1565,22 +1597,26 @@ impl SplitDraw<'_> {
         i: usize,
         j: usize,
         cj: usize,
-        m: &[f64; D],
+        dir: &Directed<D>,
         r: u64,
         out: &mut CellGas<'_, '_, D>,
         t: &mut DrawTally,
     ) -> Option<(usize, usize)> {
-        let (vi, vj) = (out.gv.at(i), out.gv.at(j));
-        let (pass, sg) = Self::velocity_test(&vi, &vj, m, r);
-        if !pass {
-            return None;
-        }
-        // h = (s.g) s = sg m/|m|^2, the partner point at y_i - s_y
-        let m2: f64 = m.iter().map(|x| x * x).sum();
-        let sy = split_sy(m);
-        let f = sg / m2;
+        let m = &dir.m;
+        // h = (s.g) s = f m, f = |m| (-s.g)/|m|^2; the partner point at y_i - s_y
+        let f = match dir.tested {
+            Some(f) => f,
+            None => {
+                let (vi, vj) = (out.gv.at(i), out.gv.at(j));
+                let (pass, sg) = Self::velocity_test(&vi, &vj, m, r);
+                if !pass {
+                    return None;
+                }
+                sg / norm2(m)
+            }
+        };
         let hv = m.map(|x| x * f);
-        *out.dissipated += out.pair.collide(out.gv, out.coll, i, j, &hv, sy, false);
+        *out.dissipated += out.pair.collide(out.gv, out.coll, i, j, &hv, dir.sy, false);
         t.collisions += 1;
         // the partner's cell `cj` (its turn may be later) keeps its speed bound
         let vj = out.gv.at(j);
@@ -1632,6 +1668,18 @@ pub fn resolved_proposal(p: Option<EnskogProposal>, dy: f64) -> EnskogProposal {
         EnskogProposal::Auto if dy < 2.0 => EnskogProposal::Split,
         EnskogProposal::Auto => EnskogProposal::Binned,
         q => q,
+    }
+}
+
+/// The contact distance that makes a gas particle interior to its cell
+/// ([`Set`]): `sigma = 1`, or infinite (no interior particles, no partition
+/// after the flight) under the split proposal, whose gas candidates do not
+/// use the interior particles.
+fn gas_reach(cfg: &DsmcConfig, dy: f64) -> f64 {
+    if resolved_proposal(cfg.numerics.enskog_proposal, dy) == EnskogProposal::Split {
+        f64::INFINITY
+    } else {
+        1.0
     }
 }
 
@@ -1711,7 +1759,7 @@ impl<const D: usize> EnskogSlab<D> {
             }
             Set::new(y, v, mass, reach, &grid)
         };
-        let gas = make(0, dv.n_gas, 1.0, 1.0);
+        let gas = make(0, dv.n_gas, 1.0, gas_reach(cfg, dv.dy));
         let mut imp = Vec::new();
         let mut species = Vec::new();
         let (mut sigma0, mut omega, mut masses) = (Vec::new(), Vec::new(), Vec::new());
@@ -1869,7 +1917,8 @@ impl<const D: usize> EnskogSlab<D> {
                 e.imp.len()
             )));
         }
-        e.gas = load(&st.gas, e.gas.p.len(), 1.0, 1.0, "gas")?;
+        let reach = gas_reach(&e.cfg, e.dv.dy);
+        e.gas = load(&st.gas, e.gas.p.len(), 1.0, reach, "gas")?;
         for (k, p) in st.impurities.iter().enumerate() {
             e.imp[k] = load(p, e.imp[k].p.len(), e.masses[k], e.sigma0[k], "impurity")?;
         }
@@ -2393,6 +2442,8 @@ impl<const D: usize> EnskogSlab<D> {
             chi: &chi,
             grid: &self.grid,
         };
+        // per-cell candidate kinds (buffers reused from cell to cell)
+        let (mut kinds, mut kind_n, mut kind_scale) = (Vec::new(), Vec::new(), Vec::new());
         for ci in 0..cells {
             let c = sweep(ci);
             if ci + ahead < cells {
@@ -2407,7 +2458,8 @@ impl<const D: usize> EnskogSlab<D> {
             let (gm, gsplit) = (self.gmax[c], g0 + g_in[c] as usize);
             let (n_a, n_b) = (gsplit - g0, g1 - gsplit);
             // candidate rates: [gas interior, gas other, (species k interior, other)...]
-            let mut kinds = vec![0.0; 2 + 2 * ns];
+            kinds.clear();
+            kinds.resize(2 + 2 * ns, 0.0);
             // split proposal: the speed bound C^2 of the cell's gas
             let c2 = if split { c2cell[c].get() } else { 0.0 };
             if n_c >= 2 && !split {
@@ -2448,16 +2500,19 @@ impl<const D: usize> EnskogSlab<D> {
             let total: f64 = kinds.iter().sum();
             // particles each kind draws from, and the factor that maps the
             // kind's share of the kind uniform to a particle (below)
-            let mut kind_n = if split { vec![0, n_c] } else { vec![n_a, n_b] };
+            kind_n.clear();
+            kind_n.extend(if split { [0, n_c] } else { [n_a, n_b] });
             for (_, _, _, ic, i_in) in &isets {
                 let n_in = i_in[c] as usize;
                 kind_n.extend([n_in, ic[c] as usize - n_in]);
             }
-            let kind_scale: Vec<f64> = kinds
-                .iter()
-                .zip(&kind_n)
-                .map(|(&r, &n)| if r > 0.0 { n as f64 / r } else { 0.0 })
-                .collect();
+            kind_scale.clear();
+            kind_scale.extend(
+                kinds
+                    .iter()
+                    .zip(&kind_n)
+                    .map(|(&r, &n)| if r > 0.0 { n as f64 / r } else { 0.0 }),
+            );
             // the kind of a kind uniform rounded up to `total` (a kind with candidates)
             let last_kind = kinds.iter().rposition(|&r| r > 0.0).unwrap_or(0);
             let mut dissipated = 0.0;
