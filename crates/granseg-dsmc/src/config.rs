@@ -125,10 +125,9 @@ pub enum EnskogProposal {
     /// impulse form. For d = 2 the same as [`EnskogProposal::Uniform`]. Checks
     /// against the uniform proposal: `docs/derivations/enskog_dsmc_validation.md` 7.8.
     Binned,
-    /// The default: [`EnskogProposal::Split`] if the cells are narrower than
-    /// two diameters (no gas particle can have its whole contact range in
-    /// its cell), otherwise [`EnskogProposal::Binned`], whose interior
-    /// candidates then cost a Boltzmann candidate (`dsmc_enskog.md` 14.6).
+    /// The default: [`EnskogProposal::Split`] at every cell width (until
+    /// session 9 [`EnskogProposal::Binned`] for cells wider than two
+    /// diameters, where split is now the faster, `dsmc_enskog.md` 14.8).
     #[default]
     Auto,
     /// d = 2 and 3 (session 9): the gas-gas kernel split
@@ -300,7 +299,7 @@ pub struct NumericsConfig {
     /// Interval of the internal monitor (steady state, Case II feedback), mean free times (default 5).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub monitor_interval: Option<f64>,
-    /// Enskog engine only: the candidate proposal (default `auto`: `split` for cells narrower than 2 sigma, else `binned`; `binned` is `uniform` for d = 2).
+    /// Enskog engine only: the candidate proposal (default `auto`: `split`; `binned` is `uniform` for d = 2).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub enskog_proposal: Option<EnskogProposal>,
 }

@@ -33,9 +33,9 @@
 //!    sigma_k^{d-1} (w/dy) chi0_max N_max g0_max` (impurity `k`, only the
 //!    impurity changes), `Omega_d = 4 pi` (`d = 3`), `2 pi` (`d = 2`).
 //!    This is the uniform proposal; the default for the gas-gas candidates
-//!    in cells narrower than `2 sigma` is the split proposal
-//!    ([`EnskogProposal::Split`], `dsmc_enskog.md` section 14; wider cells:
-//!    the binned proposal, section 9): each particle proposes its own share `(-s.v_i)_+/((-s.v_i)_+
+//!    is the split proposal
+//!    ([`EnskogProposal::Split`], `dsmc_enskog.md` section 14; the binned
+//!    proposal, section 9, is an option): each particle proposes its own share `(-s.v_i)_+/((-s.v_i)_+
 //!    + (s.v_j)_+)` of the kernel, the contact direction drawn with density
 //!    `(-s.v_i)_+` before the partner, and the partner's share is proposed
 //!    by the partner (rate `n_c beta_d (w/dy) B C`, no factor 1/2, `C` a
@@ -1205,9 +1205,9 @@ const SPLIT_MARGIN2: f64 = 1.1;
 /// sphere (the point `v_hat + n` of the unit sphere about `v_hat`, which
 /// passes through the origin, seen from the origin: the cosine law about
 /// `v_hat`); d = 2, `m = sqrt(1 - w^2) v + w v_perp` with `w` uniform on `[-1,
-/// 1]` (`sin` of the angle to `v_hat` uniform). `|m| > 0`.
+/// 1]` (`sin` of the angle to `v_hat` uniform); with `|m|^2 > 0`.
 #[inline(always)]
-fn split_direction<const D: usize>(v: &[f64; D], vn: f64, rng: &mut Rng) -> [f64; D] {
+fn split_direction<const D: usize>(v: &[f64; D], vn: f64, rng: &mut Rng) -> ([f64; D], f64) {
     let mut m = [0.0; D];
     if D == 3 {
         loop {
@@ -1228,21 +1228,15 @@ fn split_direction<const D: usize>(v: &[f64; D], vn: f64, rng: &mut Rng) -> [f64
             if m2 < 1e-24 * vn * vn {
                 continue;
             }
-            return m;
+            return (m, m2);
         }
     } else {
         let w = 2.0 * half_unit(rng.next_u64() & 0xFFFF_FFFF) - 1.0;
         let cw = (1.0 - w * w).max(0.0).sqrt();
         m[0] = cw * v[0] - w * v[1];
         m[1] = cw * v[1] + w * v[0];
-        m
+        (m, norm2(&m))
     }
-}
-
-/// `s_y = -m_y/|m|` of the direction `m` of [`split_direction`].
-#[inline(always)]
-fn split_sy<const D: usize>(m: &[f64; D]) -> f64 {
-    -m[1] / norm2(m).sqrt()
 }
 
 /// A directed candidate of the split proposal as [`SplitDraw::finish`]
@@ -1340,16 +1334,18 @@ struct SplitDraw<'a> {
 impl SplitDraw<'_> {
     /// `C^2 = SPLIT_MARGIN2 max |v|^2` over the cell's gas (current velocities).
     fn speed_bound<const D: usize>(gv: &Columns<'_, D>, a: usize, b: usize) -> f64 {
-        // eight lanes of partial maxima (vectorised), then the lanes
-        let mut lanes = [0.0f32; 8];
+        // sixteen lanes of partial maxima (vectorised: two independent
+        // chains of eight; a compare and select, the velocities being
+        // finite), then the lanes
+        let mut lanes = [0.0f32; 16];
         let (x, y, z) = (&gv.v[0][a..b], &gv.v[1][a..b], &gv.v[D - 1][a..b]);
         let zf = if D == 3 { 1.0f32 } else { 0.0 };
-        let (xc, yc, zc) = (x.chunks_exact(8), y.chunks_exact(8), z.chunks_exact(8));
+        let (xc, yc, zc) = (x.chunks_exact(16), y.chunks_exact(16), z.chunks_exact(16));
         let tail = (xc.remainder(), yc.remainder(), zc.remainder());
         for ((xs, ys), zs) in xc.zip(yc).zip(zc) {
-            for k in 0..8 {
+            for k in 0..16 {
                 let v2 = xs[k] * xs[k] + ys[k] * ys[k] + zf * zs[k] * zs[k];
-                lanes[k] = lanes[k].max(v2);
+                lanes[k] = if v2 > lanes[k] { v2 } else { lanes[k] };
             }
         }
         let mut m = lanes.iter().copied().fold(0.0f32, f32::max);
@@ -1381,8 +1377,8 @@ impl SplitDraw<'_> {
         t.violations += u64::from(v2 > self.c2);
         t.directed += 1;
         // s = -m/|m|; the tests below are homogeneous in |m|
-        let m = split_direction(&vi, v2.sqrt(), out.rng);
-        let sy = split_sy(&m);
+        let (m, m2) = split_direction(&vi, v2.sqrt(), out.rng);
+        let sy = -m[1] / m2.sqrt();
         let yi = out.pair.y[i] as f64;
         let Some(cj) = cell_at(self.cells.grid, out.pair.h, out.pair.periodic, yi - sy) else {
             t.beyond += 1;
@@ -1466,6 +1462,7 @@ impl SplitDraw<'_> {
         let mut ccj = [0usize; SPLIT_BATCH];
         let mut sys = [0.0f64; SPLIT_BATCH];
         let mut hfs = [0.0f64; SPLIT_BATCH];
+        let mut m2s = [0.0f64; SPLIT_BATCH];
         let last = out.gv.v[0].len() - 1;
         let mut left = ncand;
         while left > 0 {
@@ -1513,12 +1510,12 @@ impl SplitDraw<'_> {
             }
             t.directed += nd as u64;
             for &q in &dl[..nd] {
-                mm[q] = split_direction(&vv[q], vn[q], out.rng);
+                (mm[q], m2s[q]) = split_direction(&vv[q], vn[q], out.rng);
             }
             let mut okm = 0u32;
             for &q in &dl[..nd] {
                 let i = idx[q] as usize;
-                let sy = split_sy(&mm[q]);
+                let sy = -mm[q][1] / m2s[q].sqrt();
                 let yi = out.pair.y[i] as f64;
                 let (cj, inside) = self.cell_valid(out.pair, yi - sy);
                 t.beyond += u64::from(!inside);
@@ -1545,7 +1542,7 @@ impl SplitDraw<'_> {
                 let (vi, vj) = (vv[q], out.gv.at(jj[q] as usize));
                 let (pass, sg) = Self::velocity_test(&vi, &vj, &mm[q], rr[q]);
                 todo |= u32::from(pass) << q;
-                hfs[q] = sg / norm2(&mm[q]);
+                hfs[q] = sg / m2s[q];
             }
             // todo: to be finished; retest: its velocities changed since
             // the test above (a partner of an earlier collision of the batch)
@@ -1660,13 +1657,12 @@ fn half_unit(r: u64) -> f64 {
 }
 
 /// The candidate proposal a run uses: the config's, with
-/// [`EnskogProposal::Auto`] (the default) resolved by the cell width `dy` (in
-/// `sigma`): split below two diameters, binned otherwise (`dsmc_enskog.md`
-/// 14.6).
-pub fn resolved_proposal(p: Option<EnskogProposal>, dy: f64) -> EnskogProposal {
+/// [`EnskogProposal::Auto`] (the default) resolved to split at every cell
+/// width (until session 9 binned for cells wider than `2 sigma`, where split
+/// is now the faster, `dsmc_enskog.md` 14.8).
+pub fn resolved_proposal(p: Option<EnskogProposal>) -> EnskogProposal {
     match p.unwrap_or_default() {
-        EnskogProposal::Auto if dy < 2.0 => EnskogProposal::Split,
-        EnskogProposal::Auto => EnskogProposal::Binned,
+        EnskogProposal::Auto => EnskogProposal::Split,
         q => q,
     }
 }
@@ -1675,8 +1671,8 @@ pub fn resolved_proposal(p: Option<EnskogProposal>, dy: f64) -> EnskogProposal {
 /// ([`Set`]): `sigma = 1`, or infinite (no interior particles, no partition
 /// after the flight) under the split proposal, whose gas candidates do not
 /// use the interior particles.
-fn gas_reach(cfg: &DsmcConfig, dy: f64) -> f64 {
-    if resolved_proposal(cfg.numerics.enskog_proposal, dy) == EnskogProposal::Split {
+fn gas_reach(cfg: &DsmcConfig) -> f64 {
+    if resolved_proposal(cfg.numerics.enskog_proposal) == EnskogProposal::Split {
         f64::INFINITY
     } else {
         1.0
@@ -1759,7 +1755,7 @@ impl<const D: usize> EnskogSlab<D> {
             }
             Set::new(y, v, mass, reach, &grid)
         };
-        let gas = make(0, dv.n_gas, 1.0, gas_reach(cfg, dv.dy));
+        let gas = make(0, dv.n_gas, 1.0, gas_reach(cfg));
         let mut imp = Vec::new();
         let mut species = Vec::new();
         let (mut sigma0, mut omega, mut masses) = (Vec::new(), Vec::new(), Vec::new());
@@ -1917,7 +1913,7 @@ impl<const D: usize> EnskogSlab<D> {
                 e.imp.len()
             )));
         }
-        let reach = gas_reach(&e.cfg, e.dv.dy);
+        let reach = gas_reach(&e.cfg);
         e.gas = load(&st.gas, e.gas.p.len(), 1.0, reach, "gas")?;
         for (k, p) in st.impurities.iter().enumerate() {
             e.imp[k] = load(p, e.imp[k].p.len(), e.masses[k], e.sigma0[k], "impurity")?;
@@ -2264,7 +2260,7 @@ impl<const D: usize> EnskogSlab<D> {
             }
             m
         };
-        let proposal = resolved_proposal(self.cfg.numerics.enskog_proposal, dy);
+        let proposal = resolved_proposal(self.cfg.numerics.enskog_proposal);
         // the gas-gas candidates of the split proposal (section 14); impurity
         // candidates (and the gas otherwise) binned for d = 3 unless uniform
         let split = proposal == EnskogProposal::Split;
@@ -3451,7 +3447,7 @@ mod tests {
         let (mut sc, mut s1, mut s2, mut s11, mut s22) = (0.0, 0.0, 0.0, 0.0, 0.0);
         let mut bins = [0usize; 10];
         for _ in 0..n {
-            let m = split_direction(&v, vn, &mut rng);
+            let (m, _) = split_direction(&v, vn, &mut rng);
             let l = (m[0] * m[0] + m[1] * m[1] + m[2] * m[2]).sqrt();
             let s = m.map(|x| -x / l);
             let dot = |a: &[f64; 3]| s[0] * a[0] + s[1] * a[1] + s[2] * a[2];
@@ -3491,7 +3487,7 @@ mod tests {
         let vh2 = v2.map(|x| x / vn2);
         let (mut cs, mut bins2) = (0.0, [0usize; 10]);
         for _ in 0..n {
-            let m = split_direction(&v2, vn2, &mut rng);
+            let (m, _) = split_direction(&v2, vn2, &mut rng);
             let l = (m[0] * m[0] + m[1] * m[1]).sqrt();
             let s = m.map(|x| -x / l);
             let c = -(s[0] * vh2[0] + s[1] * vh2[1]);

@@ -6,9 +6,8 @@
 //!
 //! Both engines come from the same build and run alternately: each round runs
 //! the Boltzmann benchmark, then the Enskog one at every `phi` with each
-//! candidate proposal (`uniform`, `binned` and `split`; the default `auto` takes
-//! `binned` at phi = 1e-4, whose cells are wider than two diameters, and `split`
-//! at 0.1 and 0.2, [`granseg_dsmc::config::EnskogProposal`]); the ratio of a round uses that
+//! candidate proposal (`uniform`, `binned` and `split`; the default `auto` is
+//! `split`, [`granseg_dsmc::config::EnskogProposal`]); the ratio of a round uses that
 //! round's Boltzmann figure, and the medians over the rounds are printed at
 //! the end. Environment (optional): `ENSKOG_BENCH_ROUNDS`
 //! (default 1), `ENSKOG_BENCH_PHI` (comma-separated, default `1e-4,0.1,0.2`),
