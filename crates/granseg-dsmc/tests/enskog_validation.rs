@@ -441,9 +441,9 @@ fn case_i_dilute_limit_agrees_with_boltzmann_engine_long() {
     assert!(worst_c < 4.0, "chi differs: |z| = {worst_c}");
 }
 
-/// Homogeneous elastic gas (periodic) with cells 4 sigma wide, so that half
-/// the gas particles (and a quarter of the omega = 2 impurities) take the
-/// interior path (partner cell independent of the contact direction, `s`
+/// Homogeneous elastic gas (periodic) with cells 4 sigma wide and the binned
+/// proposal, so that half the gas particles (and a quarter of the omega = 2
+/// impurities) take the interior path (partner cell independent of the contact direction, `s`
 /// drawn with density ~ |s.g|) and the others the non-local one: gas
 /// collision frequency `nu = g(phi) 4 sqrt(pi) n sqrt(T)`, pressure
 /// `p/(nT) = 1 + 4 phi g(phi)` (Carnahan-Starling) and the impurity
@@ -453,7 +453,10 @@ fn case_i_dilute_limit_agrees_with_boltzmann_engine_long() {
 #[test]
 fn wide_cells_interior_path_gives_the_enskog_rates_and_pressure() {
     for (phi, seed) in [(0.1, 21u64), (0.2, 22)] {
-        let c = dense_config(3, phi, 8000, 20.0, 5);
-        common::check_homogeneous(c, 12, seed, true, "wide cells, default proposal");
+        let mut c = dense_config(3, phi, 8000, 20.0, 5);
+        // binned: the gas's interior path (the default split has none; its
+        // wide cells: `enskog_split.rs`)
+        c.numerics.enskog_proposal = Some(EnskogProposal::Binned);
+        common::check_homogeneous(c, 12, seed, true, "wide cells, binned proposal");
     }
 }
