@@ -327,7 +327,15 @@ fn replica_mean(xs: &[(f64, f64)]) -> (f64, f64) {
 /// and the gas profiles. Returns the largest |z| of `Lambda` and `chi` and the
 /// chi^2 of the temperature profile (per cell, replica errors).
 fn case_i_replicas(z: &CaseISize) -> (f64, f64, f64) {
-    let c = case_i_config(z);
+    let mut c = case_i_config(z);
+    // CASE_I_PROPOSAL=split|binned|uniform: the Enskog engine's proposal
+    // (default: the config default)
+    c.numerics.enskog_proposal = match std::env::var("CASE_I_PROPOSAL").as_deref() {
+        Ok("split") => Some(EnskogProposal::Split),
+        Ok("binned") => Some(EnskogProposal::Binned),
+        Ok("uniform") => Some(EnskogProposal::Uniform),
+        _ => c.numerics.enskog_proposal,
+    };
     let blocks = z.blocks;
     let (mut re, mut rb) = (Vec::new(), Vec::new());
     for r in 0..z.replicas {
@@ -421,8 +429,9 @@ fn case_i_dilute_limit_agrees_with_boltzmann_engine() {
     assert!(worst_chi < 4.0, "chi differs: |z| = {worst_chi}");
 }
 
-/// Full version (about 10 minutes): phi = 1e-4, 24 cells, dt = 0.04, 4
-/// replicas of 36 blocks after 60 mean free times.
+/// Full version (about 2 minutes): phi = 1e-4, 24 cells, dt = 0.04, 4
+/// replicas of 36 blocks after 60 mean free times (`CASE_I_PHI`,
+/// `CASE_I_PROPOSAL` to change phi and the Enskog proposal).
 #[test]
 #[ignore]
 fn case_i_dilute_limit_agrees_with_boltzmann_engine_long() {
