@@ -106,7 +106,7 @@ pub struct MarginalSpec {
     /// A species is resolved when `|Lambda| > z_resolved sigma` (default 2).
     pub z_resolved: f64,
     /// Candidate proposal of the Enskog engine (`numerics.enskog_proposal`;
-    /// default `binned`, d = 2 `uniform`).
+    /// default `auto`, that is `split`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub proposal: Option<crate::config::EnskogProposal>,
 }

@@ -4,8 +4,8 @@
 //! sigma^2 sqrt(T/m)` and pressure `p/(nT) = 1 + 4 phi g(phi)` (kinetic plus
 //! collisional transfer), and the inelastic collisional transfer
 //! `p/(nT) = 1 + 2 (1 + alpha) phi g` of the heated gas. Uniform proposal
-//! (`numerics.enskog_proposal = "uniform"`); the default binned proposal has the
-//! same checks in `enskog_binned.rs`.
+//! (`numerics.enskog_proposal = "uniform"`); the binned proposal has the same
+//! checks in `enskog_binned.rs`, the split one (the default) in `enskog_split.rs`.
 
 use granseg_analysis::profile::field;
 use granseg_core::Dimension;
@@ -35,8 +35,9 @@ fn homogeneous_config(
     };
     c.numerics.cells = Some(cells);
     c.numerics.dt = Some(0.04);
-    // the uniform proposal here (the default, binned, has its own checks in
-    // enskog_binned.rs), so that both proposals stay tested
+    // the uniform proposal here (binned and split, the default, have their
+    // own checks in enskog_binned.rs and enskog_split.rs), so that every
+    // proposal stays tested
     c.numerics.enskog_proposal = Some(EnskogProposal::Uniform);
     c.sampling.block_time = 4.0;
     c
