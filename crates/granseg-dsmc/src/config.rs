@@ -109,8 +109,8 @@ pub enum CollisionModel {
 
 /// `numerics.enskog_proposal`: how the Enskog engine proposes the contact
 /// direction of a candidate whose partner cell depends on it
-/// (`docs/derivations/dsmc_enskog.md` sections 2 and 9). Both sample the same
-/// Enskog kernel exactly; they differ in the candidates per collision.
+/// (`docs/derivations/dsmc_enskog.md` sections 2, 9 and 14). All sample the
+/// same Enskog kernel exactly; they differ in the candidates per collision.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum EnskogProposal {
@@ -138,6 +138,24 @@ pub enum EnskogProposal {
     /// the direction (`dsmc_enskog.md` section 14). Impurity candidates as with
     /// `binned` (d = 3) or `uniform` (d = 2).
     Split,
+}
+
+/// The config names (`"auto"`, `"uniform"`, `"binned"`, `"split"`), as in
+/// `numerics.enskog_proposal`: for environment switches and command lines.
+impl std::str::FromStr for EnskogProposal {
+    type Err = DsmcError;
+    fn from_str(s: &str) -> Result<Self> {
+        use serde::de::IntoDeserializer;
+        let de: serde::de::value::StrDeserializer<'_, serde::de::value::Error> =
+            s.into_deserializer();
+        Self::deserialize(de).map_err(|_| {
+            DsmcError::invalid(
+                "numerics.enskog_proposal",
+                s,
+                "one of \"auto\", \"uniform\", \"binned\", \"split\"",
+            )
+        })
+    }
 }
 
 /// `[[impurity]]`: one species of test particles.

@@ -1240,11 +1240,12 @@ fn split_direction<const D: usize>(v: &[f64; D], vn: f64, rng: &mut Rng) -> ([f6
 }
 
 /// A directed candidate of the split proposal as [`SplitDraw::finish`]
-/// takes it: the direction `m` (`s = -m/|m|`), `s_y`, and, if it passed the
-/// velocity test on the current velocities, `(-s.g)/|m| = |m| (-s.g)/|m|^2`
-/// (the impulse `h = (s.g) s` is `m` times it), else `None`.
+/// takes it: the direction `m` (`s = -m/|m|`), `|m|^2`, `s_y`, and, if it
+/// passed the velocity test on the current velocities, `(-s.g)/|m| = |m|
+/// (-s.g)/|m|^2` (the impulse `h = (s.g) s` is `m` times it), else `None`.
 struct Directed<const D: usize> {
     m: [f64; D],
+    m2: f64,
     sy: f64,
     tested: Option<f64>,
 }
@@ -1357,8 +1358,10 @@ impl SplitDraw<'_> {
     }
 
     /// One candidate with first particle `i` and stage-1 uniform `x1`;
-    /// returns the pair if it collided.
-    #[inline(always)]
+    /// returns the pair if it collided. Not inlined: in [`SplitDraw::run`]
+    /// it is the rare redo path, and `run` stays as fast as before the
+    /// partner step was shared with it (measured).
+    #[inline(never)]
     fn one<const D: usize>(
         &self,
         i: usize,
@@ -1367,10 +1370,7 @@ impl SplitDraw<'_> {
         t: &mut DrawTally,
     ) -> Option<(usize, usize)> {
         let vi = out.gv.at(i);
-        let mut v2 = 0.0;
-        for x in &vi {
-            v2 += x * x;
-        }
+        let v2 = norm2(&vi);
         if !split_stage1(v2, x1, self.c2) || v2 <= 0.0 {
             return None;
         }
@@ -1380,32 +1380,53 @@ impl SplitDraw<'_> {
         let (m, m2) = split_direction(&vi, v2.sqrt(), out.rng);
         let sy = -m[1] / m2.sqrt();
         let yi = out.pair.y[i] as f64;
-        let Some(cj) = cell_at(self.cells.grid, out.pair.h, out.pair.periodic, yi - sy) else {
+        let (cj, inside) = self.cell_valid(out.pair, yi - sy);
+        if !inside {
             t.beyond += 1;
             return None;
-        };
-        // j from the low 32 bits of r (multiply-shift); the rest of that
-        // product, uniform on [0, 1) given j up to n_j 2^-32 (as the bins of
-        // section 13.2), tests N_j chi(mid)/B before j's velocity is read
+        }
         let r = out.rng.next_u64();
-        let same = cj == self.c;
-        let nj = self.cells.count[cj] as usize - usize::from(same);
-        if nj == 0 {
+        let last = out.gv.v[0].len() - 1;
+        let (j, pass) = self.partner(out.pair, i, yi, sy, cj, r, last);
+        if !pass {
             return None;
         }
-        let prod = (r & 0xFFFF_FFFF) * nj as u64;
-        let cm = self.cell_valid(out.pair, yi - 0.5 * sy).0;
-        if half_unit(prod) * self.bound >= nj as f64 * self.cells.chi[cm] {
-            return None;
-        }
-        let j0 = self.cells.base[cj] + (prod >> 32) as usize;
-        let j = if same && j0 >= i { j0 + 1 } else { j0 };
         let dir = Directed {
             m,
+            m2,
             sy,
             tested: None,
         };
         self.finish(i, j, cj, &dir, r, out, t)
+    }
+
+    /// The partner of a directed candidate of `i` (at `yi`, `s_y = sy`) in
+    /// cell `cj`, from the partner word `r`: `j` uniform among the `N_j` gas
+    /// particles of `cj` other than `i`, from the low 32 bits of `r`
+    /// (multiply-shift); the rest of that product, uniform on `[0, 1)` given
+    /// `j` up to `N_j 2^-32` (as the bins of section 13.2), tests `N_j
+    /// chi(mid)/B` before `j`'s velocity is read. Returns `j` (a valid slot,
+    /// at most `last`, even if `N_j = 0`, when the test fails) and whether the
+    /// test passed.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn partner(
+        &self,
+        pair: &GasPair<'_>,
+        i: usize,
+        yi: f64,
+        sy: f64,
+        cj: usize,
+        r: u64,
+        last: usize,
+    ) -> (usize, bool) {
+        let same = cj == self.c;
+        let nj = (self.cells.count[cj] as usize).saturating_sub(usize::from(same));
+        let prod = (r & 0xFFFF_FFFF) * nj as u64;
+        let cm = self.cell_valid(pair, yi - 0.5 * sy).0;
+        let pass = half_unit(prod) * self.bound < nj as f64 * self.cells.chi[cm];
+        let j0 = self.cells.base[cj] + (prod >> 32) as usize;
+        ((j0 + usize::from(same & (j0 >= i))).min(last), pass)
     }
 
     /// [`cell_in_slab`] of `y` in the slab of `pair`.
@@ -1480,11 +1501,7 @@ impl SplitDraw<'_> {
                 let w = if q % 2 == 0 { a >> 32 } else { a & 0xFFFF_FFFF };
                 let prod = w * self.n_c as u64;
                 let i = self.g0 + (prod >> 32) as usize;
-                let vi = out.gv.at(i);
-                let mut v2 = 0.0;
-                for x in &vi {
-                    v2 += x * x;
-                }
+                let v2 = norm2(&out.gv.at(i));
                 idx[q] = i as u32;
                 x1[q] = half_unit(prod);
                 v2s[q] = v2;
@@ -1520,13 +1537,7 @@ impl SplitDraw<'_> {
                 let (cj, inside) = self.cell_valid(out.pair, yi - sy);
                 t.beyond += u64::from(!inside);
                 let r = out.rng.next_u64();
-                let same = cj == self.c;
-                let nj = (self.cells.count[cj] as usize).saturating_sub(usize::from(same));
-                let prod = (r & 0xFFFF_FFFF) * nj as u64;
-                let cm = self.cell_valid(out.pair, yi - 0.5 * sy).0;
-                let ntest = half_unit(prod) * self.bound < nj as f64 * self.cells.chi[cm];
-                let j0 = self.cells.base[cj] + (prod >> 32) as usize;
-                let j = (j0 + usize::from(same & (j0 >= i))).min(last);
+                let (j, ntest) = self.partner(out.pair, i, yi, sy, cj, r, last);
                 let ok = inside & ntest;
                 rr[q] = r;
                 ccj[q] = cj;
@@ -1559,6 +1570,7 @@ impl SplitDraw<'_> {
                     let (i, j) = (idx[q] as usize, jj[q] as usize);
                     let dir = Directed {
                         m: mm[q],
+                        m2: m2s[q],
                         sy: sys[q],
                         tested: (retest & bit == 0).then_some(hfs[q]),
                     };
@@ -1609,7 +1621,7 @@ impl SplitDraw<'_> {
                 if !pass {
                     return None;
                 }
-                sg / norm2(m)
+                sg / dir.m2
             }
         };
         let hv = m.map(|x| x * f);
@@ -1617,7 +1629,7 @@ impl SplitDraw<'_> {
         t.collisions += 1;
         // the partner's cell `cj` (its turn may be later) keeps its speed bound
         let vj = out.gv.at(j);
-        let b = SPLIT_MARGIN2 * vj.iter().map(|x| x * x).sum::<f64>();
+        let b = SPLIT_MARGIN2 * norm2(&vj);
         let cell = &self.c2cell[cj];
         cell.set(cell.get().max(b));
         Some((i, j))

@@ -274,3 +274,27 @@ fn volume_fraction_and_collision_model() {
             .contains("volume_fraction")
     );
 }
+
+/// `EnskogProposal` from its config name (environment switches): the same
+/// names as `numerics.enskog_proposal` in a TOML config, and an error naming
+/// the key and the valid names otherwise.
+#[test]
+fn enskog_proposal_parses_its_config_names() {
+    use granseg_dsmc::config::EnskogProposal;
+    for name in ["auto", "uniform", "binned", "split"] {
+        let p: EnskogProposal = name.parse().unwrap();
+        let toml_value: EnskogProposal = toml::from_str::<toml::Table>(&format!("p = \"{name}\""))
+            .unwrap()
+            .get("p")
+            .unwrap()
+            .clone()
+            .try_into()
+            .unwrap();
+        assert_eq!(p, toml_value, "{name}");
+    }
+    let e = "Binned".parse::<EnskogProposal>().unwrap_err().to_string();
+    assert!(
+        e.contains("numerics.enskog_proposal") && e.contains("\"split\""),
+        "{e}"
+    );
+}

@@ -56,7 +56,10 @@ fn enskog_vs_boltzmann_collisions_per_cpu_second() {
         EnskogProposal::Binned,
         EnskogProposal::Split,
     ];
-    let only = std::env::var("ENSKOG_BENCH_PROPOSAL").unwrap_or_default();
+    let only: Option<EnskogProposal> = std::env::var("ENSKOG_BENCH_PROPOSAL")
+        .ok()
+        .filter(|p| !p.is_empty())
+        .map(|p| p.parse().expect("ENSKOG_BENCH_PROPOSAL"));
     let mut e_rate = vec![Vec::new(); proposals.len() * phis.len()];
     let mut ratio = vec![Vec::new(); proposals.len() * phis.len()];
     for round in 0..rounds {
@@ -80,7 +83,7 @@ fn enskog_vs_boltzmann_collisions_per_cpu_second() {
             .iter()
             .enumerate()
         {
-            if !only.is_empty() && !format!("{prop:?}").eq_ignore_ascii_case(&only) {
+            if only.is_some_and(|o| o != prop) {
                 continue;
             }
             let cfg = bench_config_with(n, phi, prop);

@@ -104,11 +104,11 @@ fn binned_identical_impurity_lambda_converged() {
     spec.impurities_per_species = 20000;
     spec.blocks = 36;
     spec.transient = 30.0;
-    spec.proposal = match std::env::var("BINNED_PROPOSAL").as_deref() {
-        Ok("uniform") => Some(EnskogProposal::Uniform),
-        Ok("split") => Some(EnskogProposal::Split),
-        _ => Some(EnskogProposal::Binned),
-    };
+    spec.proposal = Some(
+        std::env::var("BINNED_PROPOSAL").map_or(EnskogProposal::Binned, |p| {
+            p.parse().expect("BINNED_PROPOSAL")
+        }),
+    );
     if std::env::var("BINNED_FOURIER").is_ok() {
         spec.alpha = 1.0;
         spec.alpha0 = 1.0;

@@ -86,11 +86,9 @@ fn split_checkpoint_restores_the_run_bit_identically() {
 #[test]
 #[ignore]
 fn identical_impurity_over_seeds() {
-    let proposal = match std::env::var("IDENT_PROPOSAL").as_deref() {
-        Ok("binned") => EnskogProposal::Binned,
-        Ok("uniform") => EnskogProposal::Uniform,
-        _ => EnskogProposal::Split,
-    };
+    let proposal = std::env::var("IDENT_PROPOSAL").map_or(EnskogProposal::Split, |p| {
+        p.parse().expect("IDENT_PROPOSAL")
+    });
     let seeds: Vec<u64> = std::env::var("IDENT_SEEDS")
         .unwrap_or_else(|_| "78".into())
         .split(',')

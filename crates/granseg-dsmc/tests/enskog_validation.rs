@@ -330,12 +330,9 @@ fn case_i_replicas(z: &CaseISize) -> (f64, f64, f64) {
     let mut c = case_i_config(z);
     // CASE_I_PROPOSAL=split|binned|uniform: the Enskog engine's proposal
     // (default: the config default)
-    c.numerics.enskog_proposal = match std::env::var("CASE_I_PROPOSAL").as_deref() {
-        Ok("split") => Some(EnskogProposal::Split),
-        Ok("binned") => Some(EnskogProposal::Binned),
-        Ok("uniform") => Some(EnskogProposal::Uniform),
-        _ => c.numerics.enskog_proposal,
-    };
+    if let Ok(p) = std::env::var("CASE_I_PROPOSAL") {
+        c.numerics.enskog_proposal = Some(p.parse().expect("CASE_I_PROPOSAL"));
+    }
     let blocks = z.blocks;
     let (mut re, mut rb) = (Vec::new(), Vec::new());
     for r in 0..z.replicas {

@@ -48,12 +48,9 @@ fn spec_from_env(particles: u64, per_species: u64, blocks: usize) -> MarginalSpe
     s.temperature_ratio = env_f("FP_TEMPERATURE_RATIO", s.temperature_ratio);
     s.h_mean_free_paths = env_f("FP_H", s.h_mean_free_paths);
     // the candidate proposal (default: the engine's `auto`)
-    s.proposal = match std::env::var("FP_PROPOSAL").as_deref() {
-        Ok("binned") => Some(granseg_dsmc::config::EnskogProposal::Binned),
-        Ok("uniform") => Some(granseg_dsmc::config::EnskogProposal::Uniform),
-        Ok("split") => Some(granseg_dsmc::config::EnskogProposal::Split),
-        _ => s.proposal,
-    };
+    if let Ok(p) = std::env::var("FP_PROPOSAL") {
+        s.proposal = Some(p.parse().expect("FP_PROPOSAL"));
+    }
     s
 }
 
